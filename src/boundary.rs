@@ -1,0 +1,59 @@
+//! Boundaries. For now the staircase lattice walls of MPS_METHOD.md §3.2
+//! (BC-A); the curve-conforming treatments of §3.5 come with the ogee scene.
+
+use crate::math::{Real, Vec2};
+use crate::particles::{Kind, Particles};
+
+/// A fluid domain described by its signed distance phi (> 0 in the fluid,
+/// < 0 inside the solid), MPS_METHOD.md §3.6.
+pub trait Domain: Sync + Send {
+    /// Signed distance to the wall, positive on the fluid side.
+    fn phi(&self, p: Vec2) -> Real;
+    /// The box outside which a particle counts as lost (MPS_METHOD.md §6.5).
+    fn bounds(&self) -> (Vec2, Vec2);
+}
+
+/// N_d = ceil(re_max/l0 - 0.5): dummy layers behind the wall layer (§3.2).
+pub fn dummy_layers(re_max_over_l0: Real) -> usize {
+    (re_max_over_l0 - 0.5).ceil().max(1.0) as usize
+}
+
+/// Adds the staircase wall of `domain` to `out`: solid lattice points (lattice
+/// `origin + (i, j) l0` for i < nx, j < ny) with -(N_d + 1) l0 < phi <= 0.
+/// Those with a non-solid lattice point within 1.5 l0 are `Wall`, the others
+/// `Dummy`. `keep(p)` may exclude solid points (for example above the top of
+/// a tank wall). Returns the number of wall and dummy particles added.
+pub fn staircase(
+    domain: &dyn Domain,
+    origin: Vec2,
+    l0: Real,
+    (nx, ny): (usize, usize),
+    nd: usize,
+    keep: impl Fn(Vec2) -> bool,
+    out: &mut Particles,
+) -> (usize, usize) {
+    let at = |i: i64, j: i64| [origin[0] + i as Real * l0, origin[1] + j as Real * l0];
+    let band = -((nd + 1) as Real) * l0;
+    let (mut walls, mut dummies) = (0, 0);
+    for j in 0..ny as i64 {
+        for i in 0..nx as i64 {
+            let p = at(i, j);
+            let phi = domain.phi(p);
+            if !(phi <= 0.0 && phi > band && keep(p)) {
+                continue;
+            }
+            // 8-neighbourhood: a fluid lattice point within 1.5 l0 makes a wall.
+            let touches_fluid = (-1..=1)
+                .flat_map(|di| (-1..=1).map(move |dj| (di, dj)))
+                .any(|(di, dj)| (di, dj) != (0, 0) && domain.phi(at(i + di, j + dj)) > 0.0);
+            if touches_fluid {
+                out.push(p, Kind::Wall);
+                walls += 1;
+            } else {
+                out.push(p, Kind::Dummy);
+                dummies += 1;
+            }
+        }
+    }
+    (walls, dummies)
+}

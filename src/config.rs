@@ -1,0 +1,504 @@
+//! Typed, validated configuration: the variant (how to solve) and the scene
+//! (what to solve), read from TOML with `--set key=value` overrides.
+//!
+//! Defaults live in one place, the `Default` impls below (MPS_METHOD.md §8).
+//! Every error names the file (or the `--set` that caused it), the key, the
+//! value and what is allowed.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+use crate::scenes::SceneConfig;
+
+/// A configuration problem, reported before anything runs.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    #[error("{file}: cannot read: {source}")]
+    Read {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{file}: {message}")]
+    Parse { file: PathBuf, message: String },
+    #[error("{origin}: key `{key}` = {value}: {allowed}")]
+    Invalid {
+        origin: String,
+        key: String,
+        value: String,
+        allowed: String,
+    },
+    #[error("--set {assignment}: {message}")]
+    Set { assignment: String, message: String },
+}
+
+/// Weight function (MPS_METHOD.md §1.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelKind {
+    /// w = re/r - 1 (Koshizuka & Oka 1996).
+    Standard,
+    /// The seed's modified Wendland kernel (seed Eq. 3).
+    Wendland,
+    /// Monaghan's cubic B-spline, h = re/2.
+    Bspline,
+}
+
+/// Pressure-gradient form (MPS_METHOD.md §1.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GradientKind {
+    /// G1: P_j - P̂_i with the local minimum pressure (seed Eq. 6 with Eq. 9).
+    MinPressure,
+    /// G2: P_j + P_i, Toyoda et al. 2005 (seed Eq. 10).
+    Toyoda,
+}
+
+/// Wall treatment (MPS_METHOD.md §3.2, §3.5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallKind {
+    /// BC-A: lattice wall and dummy particles (staircase on slopes).
+    Staircase,
+    /// BC-B: curve-conforming wall and dummy layers (reserved for the ogee scene).
+    Curved,
+    /// BC-C: one curve-conforming layer plus wall-weight tables (reserved).
+    WallWeight,
+}
+
+/// Linear solver of the PPE (MPS_METHOD.md §2.4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverKind {
+    /// Conjugate gradients with an incomplete-Cholesky IC(0) preconditioner.
+    Iccg,
+    /// Conjugate gradients with a Jacobi (diagonal) preconditioner.
+    JacobiCg,
+    /// faer's supernodal sparse Cholesky factorisation.
+    Direct,
+}
+
+/// PPE source term (MPS_METHOD.md §2.4 table).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SourceKind {
+    /// S0 (seed Eq. 15): (gamma_s/dt^2)(n* - n0)/n0, gamma_s = `source_relaxation`
+    /// (1 gives the standard source, < 1 the relaxed S0r).
+    Density,
+    /// S1 (Tanaka & Masunaga 2010): -(1/dt) div u* + (gamma/dt^2)(n^k - n0)/n0,
+    /// gamma = `source_relaxation`. The exact published coefficient is
+    /// UNVERIFIED (MPS_METHOD.md §2.4); 0.01 is the range's low end.
+    DivergenceDensity,
+}
+
+/// Dummy-particle pressure (MPS_METHOD.md §3.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DummyPressure {
+    /// D0: dummies are skipped in the Laplacian and the gradient.
+    Skip,
+    /// D1: P_j = P_i + rho g·r_ij, hydrostatic extrapolation (a Neumann condition).
+    Hydrostatic,
+}
+
+/// What happens to negative pressures after the solve (MPS_METHOD.md §2.5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NegativePressure {
+    /// C1: P <- max(P, 0).
+    Clamp,
+    /// C0: keep negative pressures.
+    Keep,
+}
+
+/// Collision model (MPS_METHOD.md §2.3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Collision {
+    pub enabled: bool,
+    /// alpha_col: pairs closer than `distance` * l0 and approaching collide.
+    pub distance: f64,
+    /// e_r: restitution coefficient of the impulse.
+    pub restitution: f64,
+}
+
+impl Default for Collision {
+    fn default() -> Self {
+        Collision {
+            enabled: true,
+            distance: 0.5,
+            restitution: 0.2,
+        }
+    }
+}
+
+/// How to solve: every choice of MPS_METHOD.md §8 that this build supports.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Variant {
+    /// A label for reports.
+    pub name: String,
+    pub kernel: KernelKind,
+    pub gradient: GradientKind,
+    /// re_n, re_grad, re_lap in units of l0 (MPS_METHOD.md §1.2 DEFAULT 2.1/2.1/3.1).
+    /// re_lap also serves the viscosity.
+    pub re_n: f64,
+    pub re_grad: f64,
+    pub re_lap: f64,
+    /// beta: free-surface threshold, Surface if n* < beta n0 (seed Eq. 18, rule F1).
+    pub beta: f64,
+    pub wall: WallKind,
+    pub dummy_pressure: DummyPressure,
+    pub solver: SolverKind,
+    /// Relative residual tolerance ||r|| <= tolerance ||b|| of the iterative solvers.
+    pub tolerance: f64,
+    /// Iteration cap; when absent, max(2000, 10 sqrt(N_u)) (MPS_METHOD.md §2.4).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_iterations: Option<usize>,
+    pub source: SourceKind,
+    /// gamma_s of the density source (S0: 1 = standard; S1: gamma, e.g. 0.01).
+    pub source_relaxation: f64,
+    /// alpha_c (1/Pa): weak-compressibility term alpha_c/dt^2 on the PPE diagonal.
+    pub compressibility: f64,
+    pub negative_pressure: NegativePressure,
+    /// nu (m^2/s): kinematic viscosity; 0 switches the viscous term off.
+    pub viscosity: f64,
+    /// C_CFL: dt <= cfl * l0 / max(|u|_max, U_ref) (MPS_METHOD.md §2.6).
+    pub cfl: f64,
+    /// Fixed time step in seconds; when absent the CFL limit is used every step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    pub collision: Collision,
+}
+
+impl Default for Variant {
+    fn default() -> Self {
+        Variant {
+            name: "default".into(),
+            kernel: KernelKind::Standard,
+            gradient: GradientKind::MinPressure,
+            re_n: 2.1,
+            re_grad: 2.1,
+            re_lap: 3.1,
+            beta: 0.97,
+            wall: WallKind::Staircase,
+            dummy_pressure: DummyPressure::Hydrostatic,
+            solver: SolverKind::Iccg,
+            tolerance: 1e-8,
+            max_iterations: None,
+            source: SourceKind::Density,
+            source_relaxation: 1.0,
+            compressibility: 1e-9,
+            negative_pressure: NegativePressure::Clamp,
+            viscosity: 1e-6,
+            cfl: 0.2,
+            dt: None,
+            collision: Collision::default(),
+        }
+    }
+}
+
+/// Keys whose default is "absent" (`Option`), so that `--set` knows them.
+const VARIANT_OPTIONAL_KEYS: &[&str] = &["max_iterations", "dt"];
+
+impl Variant {
+    /// Checks every value against its allowed range; `origin` says where the
+    /// values came from (a file, possibly with `--set` overrides).
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        let bad = |key: &str, value: String, allowed: &str| ConfigError::Invalid {
+            origin: origin.to_string(),
+            key: key.into(),
+            value,
+            allowed: allowed.into(),
+        };
+        if !(self.beta > 0.0 && self.beta < 1.0) {
+            return Err(bad("beta", self.beta.to_string(), "allowed: 0 < beta < 1"));
+        }
+        for (key, re) in [
+            ("re_n", self.re_n),
+            ("re_grad", self.re_grad),
+            ("re_lap", self.re_lap),
+        ] {
+            if !(re > 1.0 && re <= 6.0) {
+                return Err(bad(key, re.to_string(), "allowed: 1 < re/l0 <= 6"));
+            }
+        }
+        if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
+            return Err(bad(
+                "tolerance",
+                self.tolerance.to_string(),
+                "allowed: 0 < tolerance < 1",
+            ));
+        }
+        if self.max_iterations == Some(0) {
+            return Err(bad(
+                "max_iterations",
+                "0".into(),
+                "allowed: a positive integer",
+            ));
+        }
+        if !(self.source_relaxation > 0.0 && self.source_relaxation <= 1.0) {
+            return Err(bad(
+                "source_relaxation",
+                self.source_relaxation.to_string(),
+                "allowed: 0 < source_relaxation <= 1",
+            ));
+        }
+        if !(self.compressibility >= 0.0 && self.compressibility.is_finite()) {
+            return Err(bad(
+                "compressibility",
+                self.compressibility.to_string(),
+                "allowed: a finite alpha_c >= 0 in 1/Pa",
+            ));
+        }
+        if !(self.viscosity >= 0.0 && self.viscosity.is_finite()) {
+            return Err(bad(
+                "viscosity",
+                self.viscosity.to_string(),
+                "allowed: nu >= 0 in m^2/s",
+            ));
+        }
+        if !(self.cfl > 0.0 && self.cfl <= 1.0) {
+            return Err(bad("cfl", self.cfl.to_string(), "allowed: 0 < cfl <= 1"));
+        }
+        if let Some(dt) = self.dt {
+            if !(dt > 0.0 && dt.is_finite()) {
+                return Err(bad(
+                    "dt",
+                    dt.to_string(),
+                    "allowed: a fixed time step dt > 0 in seconds",
+                ));
+            }
+        }
+        let c = &self.collision;
+        if !(c.distance > 0.0 && c.distance < 1.0) {
+            return Err(bad(
+                "collision.distance",
+                c.distance.to_string(),
+                "allowed: 0 < distance < 1 (in units of l0)",
+            ));
+        }
+        if !(0.0..=1.0).contains(&c.restitution) {
+            return Err(bad(
+                "collision.restitution",
+                c.restitution.to_string(),
+                "allowed: 0 <= restitution <= 1",
+            ));
+        }
+        if self.wall != WallKind::Staircase {
+            return Err(bad(
+                "wall",
+                format!("\"{}\"", enum_name(&self.wall)),
+                "allowed: \"staircase\" (\"curved\" and \"wall_weight\" are reserved for the ogee scene and not built yet)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The TOML spelling of a unit enum value.
+pub fn enum_name<T: Serialize>(value: &T) -> String {
+    match toml::Value::try_from(value) {
+        Ok(toml::Value::String(s)) => s,
+        _ => "?".into(),
+    }
+}
+
+/// Everything that determines a run, after files, overrides and validation.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    pub scene: SceneConfig,
+    pub variant: Variant,
+    pub scene_file: PathBuf,
+    pub variant_file: Option<PathBuf>,
+}
+
+/// Reads a TOML file into a table, with the file named in every error.
+pub fn read_table(path: &Path) -> Result<toml::Table, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    text.parse::<toml::Table>().map_err(|e| ConfigError::Parse {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// Deserialises a typed struct from a file's text, so that serde's errors
+/// (unknown key, unknown enum value, wrong type) point at the line.
+pub fn parse_file<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| ConfigError::Parse {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// The dotted keys of a serialised table (`collision.distance`, ...).
+pub fn dotted_keys(table: &toml::Table, prefix: &str, out: &mut Vec<String>) {
+    for (k, v) in table {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        if let toml::Value::Table(t) = v {
+            dotted_keys(t, &key, out);
+        } else {
+            out.push(key);
+        }
+    }
+}
+
+/// Parses the right-hand side of `--set key=value` as a TOML value; a bare
+/// word that is not valid TOML (such as `wendland`) is taken as a string.
+pub fn parse_set_value(raw: &str) -> toml::Value {
+    match format!("v = {raw}").parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.into())),
+        Err(_) => toml::Value::String(raw.to_string()),
+    }
+}
+
+/// Sets a dotted key in a table, creating intermediate tables.
+pub fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts.pop().unwrap_or(key);
+    let mut t = table;
+    for p in parts {
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        if !entry.is_table() {
+            *entry = toml::Value::Table(toml::Table::new());
+        }
+        t = entry.as_table_mut().expect("just made a table");
+    }
+    t.insert(last.to_string(), value);
+}
+
+/// The keys a variant file may hold, dotted.
+pub fn variant_keys() -> Vec<String> {
+    let table = toml::Table::try_from(Variant::default()).expect("variant serialises");
+    let mut keys = Vec::new();
+    dotted_keys(&table, "", &mut keys);
+    keys.extend(VARIANT_OPTIONAL_KEYS.iter().map(|k| k.to_string()));
+    keys
+}
+
+/// Splits `key=value`.
+pub fn split_assignment(assignment: &str) -> Result<(&str, &str), ConfigError> {
+    match assignment.split_once('=') {
+        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim(), v.trim())),
+        _ => Err(ConfigError::Set {
+            assignment: assignment.into(),
+            message: "expected key=value, e.g. --set t_end=1.0".into(),
+        }),
+    }
+}
+
+impl RunConfig {
+    /// Loads the scene file and the optional variant file, applies the
+    /// `--set` overrides (each key must name exactly one key of the scene or
+    /// the variant; `scene.` or `variant.` in front settles a clash) and
+    /// validates the result.
+    pub fn load(
+        scene_file: &Path,
+        variant_file: Option<&Path>,
+        sets: &[String],
+    ) -> Result<RunConfig, ConfigError> {
+        // Parse each file typed first: serde's errors then carry line numbers.
+        let scene = SceneConfig::from_table(read_table(scene_file)?, scene_file)?;
+        let variant: Variant = match variant_file {
+            Some(p) => parse_file(p)?,
+            None => Variant::default(),
+        };
+        let mut cfg = RunConfig {
+            scene,
+            variant,
+            scene_file: scene_file.to_path_buf(),
+            variant_file: variant_file.map(Path::to_path_buf),
+        };
+        for assignment in sets {
+            cfg.apply_set(assignment)?;
+        }
+        let mut origin = match &cfg.variant_file {
+            Some(p) => p.display().to_string(),
+            None => "default variant".into(),
+        };
+        if !sets.is_empty() {
+            origin.push_str(" with --set overrides");
+        }
+        cfg.variant.validate(&origin)?;
+        let mut scene_origin = scene_file.display().to_string();
+        if !sets.is_empty() {
+            scene_origin.push_str(" with --set overrides");
+        }
+        cfg.scene.validate(&scene_origin)?;
+        Ok(cfg)
+    }
+
+    fn apply_set(&mut self, assignment: &str) -> Result<(), ConfigError> {
+        let (key, raw) = split_assignment(assignment)?;
+        let set_err = |message: String| ConfigError::Set {
+            assignment: assignment.into(),
+            message,
+        };
+        let (target, key) = if let Some(k) = key.strip_prefix("scene.") {
+            (Some(true), k)
+        } else if let Some(k) = key.strip_prefix("variant.") {
+            (Some(false), k)
+        } else {
+            (None, key)
+        };
+        let in_scene = self.scene.keys().iter().any(|k| k == key);
+        let in_variant = variant_keys().iter().any(|k| k == key);
+        let to_scene = match (target, in_scene, in_variant) {
+            (Some(true), true, _) => true,
+            (Some(false), _, true) => false,
+            (None, true, false) => true,
+            (None, false, true) => false,
+            (None, true, true) => {
+                return Err(set_err(format!(
+                    "`{key}` is a key of both the scene and the variant; write scene.{key} or variant.{key}"
+                )))
+            }
+            _ => {
+                let mut allowed = self.scene.keys();
+                allowed.extend(variant_keys());
+                return Err(set_err(format!(
+                    "unknown key `{key}`; allowed: {}",
+                    allowed.join(", ")
+                )));
+            }
+        };
+        let value = parse_set_value(raw);
+        if to_scene {
+            let mut table = self.scene.to_table();
+            set_dotted(&mut table, key, value);
+            self.scene = SceneConfig::from_table(table, &self.scene_file)
+                .map_err(|e| set_err(e.to_string()))?;
+        } else {
+            let mut table = toml::Table::try_from(&self.variant).expect("variant serialises");
+            set_dotted(&mut table, key, value);
+            self.variant = table
+                .try_into()
+                .map_err(|e: toml::de::Error| set_err(format!("key `{key}`: {}", e.message())))?;
+        }
+        Ok(())
+    }
+
+    /// The resolved configuration as TOML: the scene table and the variant table.
+    pub fn to_toml(&self) -> toml::Table {
+        let mut t = toml::Table::new();
+        t.insert("scene".into(), toml::Value::Table(self.scene.to_table()));
+        t.insert(
+            "variant".into(),
+            toml::Value::Table(toml::Table::try_from(&self.variant).expect("variant serialises")),
+        );
+        t
+    }
+}

@@ -1,0 +1,181 @@
+//! Stability diagnostics and the "diverged" rule of MPS_METHOD.md §6.5.
+//!
+//! The solver measures, every step, the quantities in [`Checks`]; the
+//! [`Guard`] keeps the consecutive-step counters and decides OK, WARN or
+//! DIVERGED. A diverged run is a result: its reason, step and time are
+//! recorded, not hidden.
+
+use serde::Serialize;
+
+/// What the solver measured in one step, for the guard.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Checks {
+    pub non_finite: bool,
+    pub ppe_converged: bool,
+    pub max_speed: f64,
+    pub kinetic_energy: f64,
+    /// Fluid particles with phi < 0 (inside the solid), and the deepest phi.
+    pub penetrating: usize,
+    pub min_phi: f64,
+    /// Fluid particles whose nearest neighbour is closer than 0.3 l0, and the
+    /// smallest nearest-neighbour distance (in units of l0).
+    pub close_pairs: usize,
+    pub min_distance: f64,
+    /// <n/n0> - 1 over interior fluid particles.
+    pub density_drift: f64,
+    /// u_max dt / l0.
+    pub courant: f64,
+    pub lost: usize,
+    pub fluid: usize,
+    /// Inner particles whose negative pressure was clamped, and the Inner count.
+    pub clamped: usize,
+    pub inner: usize,
+}
+
+/// Scene constants the thresholds depend on.
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    /// U_cap = 3 sqrt(2 g dH_max) + U_in.
+    pub u_cap: f64,
+    /// E_av: the energy available to the flow.
+    pub e_available: f64,
+    pub l0: f64,
+    pub fixed_dt: bool,
+}
+
+/// Warning counts over the run, per check.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct Warnings {
+    pub ppe_not_converged: usize,
+    pub speed: usize,
+    pub energy: usize,
+    pub penetration: usize,
+    pub close_pairs: usize,
+    pub density_drift: usize,
+    pub courant: usize,
+    pub lost: usize,
+    pub clamped_fraction: usize,
+}
+
+/// The verdict that stops a run.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Divergence {
+    pub reason: String,
+    pub step: usize,
+    pub time: f64,
+}
+
+/// Consecutive-step counters and warning totals.
+#[derive(Clone, Debug, Default)]
+pub struct Guard {
+    ppe_fail_run: usize,
+    speed_run: usize,
+    drift_run: usize,
+    pub warnings: Warnings,
+}
+
+impl Guard {
+    /// Applies the table of §6.5 to one step; `Some` stops the run.
+    pub fn check(
+        &mut self,
+        c: &Checks,
+        lim: &Limits,
+        step: usize,
+        time: f64,
+    ) -> Option<Divergence> {
+        let w = &mut self.warnings;
+        let stop = |reason: String| Some(Divergence { reason, step, time });
+        if c.non_finite {
+            return stop("NaN or Inf in positions, velocities or pressures".into());
+        }
+        if c.ppe_converged {
+            self.ppe_fail_run = 0;
+        } else {
+            w.ppe_not_converged += 1;
+            self.ppe_fail_run += 1;
+            if self.ppe_fail_run >= 3 {
+                return stop("PPE did not converge in 3 consecutive steps".into());
+            }
+        }
+        if c.max_speed > lim.u_cap {
+            w.speed += 1;
+            self.speed_run += 1;
+            if c.max_speed > 10.0 * lim.u_cap {
+                return stop(format!(
+                    "max speed {:.3} m/s exceeds 10 U_cap = {:.3} m/s",
+                    c.max_speed,
+                    10.0 * lim.u_cap
+                ));
+            }
+            if self.speed_run >= 20 {
+                return stop(format!(
+                    "max speed above U_cap = {:.3} m/s for 20 consecutive steps",
+                    lim.u_cap
+                ));
+            }
+        } else {
+            self.speed_run = 0;
+        }
+        if c.kinetic_energy > lim.e_available {
+            w.energy += 1;
+            if c.kinetic_energy > 2.0 * lim.e_available {
+                return stop(format!(
+                    "kinetic energy {:.4e} J/m exceeds twice the available energy {:.4e} J/m",
+                    c.kinetic_energy, lim.e_available
+                ));
+            }
+        }
+        if c.penetrating > 0 {
+            w.penetration += 1;
+            if c.penetrating as f64 > 0.005 * c.fluid as f64 || c.min_phi < -lim.l0 {
+                return stop(format!(
+                    "{} fluid particles inside the wall (deepest {:.2} l0)",
+                    c.penetrating,
+                    c.min_phi / lim.l0
+                ));
+            }
+        }
+        if c.close_pairs > 0 {
+            w.close_pairs += 1;
+            if c.close_pairs as f64 > 0.01 * c.fluid as f64 || c.min_distance < 0.05 {
+                return stop(format!(
+                    "{} fluid particles closer than 0.3 l0 to a neighbour (closest {:.3} l0)",
+                    c.close_pairs, c.min_distance
+                ));
+            }
+        }
+        if c.density_drift.abs() > 0.02 {
+            w.density_drift += 1;
+        }
+        if c.density_drift.abs() > 0.05 {
+            self.drift_run += 1;
+            if self.drift_run >= 50 {
+                return stop(format!(
+                    "interior number density off n0 by {:.3} for 50 consecutive steps",
+                    c.density_drift
+                ));
+            }
+        } else {
+            self.drift_run = 0;
+        }
+        if lim.fixed_dt && c.courant > 0.3 {
+            w.courant += 1;
+            if c.courant > 1.0 {
+                return stop(format!(
+                    "Courant number {:.2} > 1 with a fixed dt",
+                    c.courant
+                ));
+            }
+        }
+        if c.lost > 0 {
+            w.lost += 1;
+            if c.lost as f64 > 0.01 * c.fluid as f64 {
+                return stop(format!("{} particles left the domain", c.lost));
+            }
+        }
+        if c.inner > 0 && c.clamped as f64 > 0.2 * c.inner as f64 {
+            w.clamped_fraction += 1;
+        }
+        None
+    }
+}

@@ -1,0 +1,141 @@
+//! Weight functions w(r) and the reference values n0, lambda (MPS_METHOD.md §1).
+//!
+//! Every MPS operator uses w only through ratios with n0 computed from the
+//! same kernel, so each kernel's normalisation constant is set to 1
+//! (MPS_METHOD.md §1.1, "This does not matter in MPS").
+//! Kernels are zero-sized types with associated functions: the solver is
+//! generic over `K: Kernel` and the compiler inlines `K::w` in every loop.
+
+use crate::math::Real;
+
+/// A weight function with compact support `re` (w = 0 for r >= re).
+pub trait Kernel: Copy + Send + Sync + 'static {
+    /// Name used in configuration files and reports.
+    const NAME: &'static str;
+    /// w(r) for 0 < r; zero for r >= re.
+    fn w(r: Real, re: Real) -> Real;
+}
+
+/// Standard MPS kernel w = re/r - 1 (Koshizuka & Oka 1996). Singular at r = 0,
+/// which gives the short-range repulsion of classic MPS.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Standard;
+
+impl Kernel for Standard {
+    const NAME: &'static str = "standard";
+    #[inline(always)]
+    fn w(r: Real, re: Real) -> Real {
+        if r >= re || r <= 0.0 {
+            0.0
+        } else {
+            re / r - 1.0
+        }
+    }
+}
+
+/// The seed's modified Wendland kernel (seed Eq. 3), C (1 + 4 r/re)(1 - r/re)^4,
+/// with C = 1 (the constant cancels, MPS_METHOD.md §1.1). re is read as the
+/// support radius, so w(re) = 0.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Wendland;
+
+impl Kernel for Wendland {
+    const NAME: &'static str = "wendland";
+    #[inline(always)]
+    fn w(r: Real, re: Real) -> Real {
+        if r >= re {
+            return 0.0;
+        }
+        let q = r / re;
+        let a = 1.0 - q;
+        (1.0 + 4.0 * q) * a * a * a * a
+    }
+}
+
+/// Monaghan's cubic B-spline with h = re/2 and sigma = 1.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CubicSpline;
+
+impl Kernel for CubicSpline {
+    const NAME: &'static str = "bspline";
+    #[inline(always)]
+    fn w(r: Real, re: Real) -> Real {
+        let q = 2.0 * r / re;
+        if q >= 2.0 {
+            0.0
+        } else if q >= 1.0 {
+            let a = 2.0 - q;
+            0.25 * a * a * a
+        } else {
+            1.0 - 1.5 * q * q + 0.75 * q * q * q
+        }
+    }
+}
+
+/// Reference values of one radius on the ideal square lattice (MPS_METHOD.md §1.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefValues {
+    /// Effective radius re in metres.
+    pub re: Real,
+    /// n0: number density of an interior lattice particle, sum of w over its neighbours.
+    pub n0: Real,
+    /// lambda (m^2): the discrete second moment sum(r^2 w) / sum(w), used by the Laplacian.
+    pub lambda: Real,
+    /// N0: number of lattice neighbours within re.
+    pub count: usize,
+}
+
+impl RefValues {
+    /// Lattice sums of §1.4 for kernel `K`, radius `re_over_l0` (in units of l0),
+    /// spacing `l0`. The sum is done with l0 = 1 and lambda scaled by l0^2
+    /// afterwards, which avoids round-off.
+    pub fn compute<K: Kernel>(re_over_l0: Real, l0: Real) -> Self {
+        let m = re_over_l0.ceil() as i64 + 1;
+        let (mut n0, mut m2, mut count) = (0.0, 0.0, 0usize);
+        for ix in -m..=m {
+            for iy in -m..=m {
+                if ix == 0 && iy == 0 {
+                    continue;
+                }
+                let r2 = (ix * ix + iy * iy) as Real;
+                let r = r2.sqrt();
+                if r < re_over_l0 {
+                    let w = K::w(r, re_over_l0);
+                    n0 += w;
+                    m2 += r2 * w;
+                    count += 1;
+                }
+            }
+        }
+        RefValues {
+            re: re_over_l0 * l0,
+            n0,
+            lambda: m2 / n0 * l0 * l0,
+            count,
+        }
+    }
+}
+
+/// Reference values of every radius in use (number density, gradient, Laplacian).
+/// The Laplacian radius also serves the viscosity and the divergence (§1.2 DEFAULT).
+#[derive(Clone, Copy, Debug)]
+pub struct Radii {
+    pub n: RefValues,
+    pub grad: RefValues,
+    pub lap: RefValues,
+}
+
+impl Radii {
+    pub fn compute<K: Kernel>(re_n: Real, re_grad: Real, re_lap: Real, l0: Real) -> Self {
+        Radii {
+            n: RefValues::compute::<K>(re_n, l0),
+            grad: RefValues::compute::<K>(re_grad, l0),
+            lap: RefValues::compute::<K>(re_lap, l0),
+        }
+    }
+
+    /// re_max = max(re_X): the cell size of the neighbour search.
+    pub fn re_max(&self) -> Real {
+        self.n.re.max(self.grad.re).max(self.lap.re)
+    }
+}

@@ -1,0 +1,180 @@
+//! The MPS particle operators of MPS_METHOD.md §1.3, generic over the kernel
+//! and the gradient form so that every loop is monomorphised.
+//!
+//! All operators read positions through the neighbour list built at the same
+//! positions, filter pairs by their own radius, and write one output per
+//! particle in parallel (no shared accumulators, so results are reproducible).
+
+use crate::kernel::{Kernel, RefValues};
+use crate::math::{dot, norm2, sub, Real, Vec2};
+use crate::neighbors::NeighborList;
+use crate::particles::Kind;
+use rayon::prelude::*;
+
+/// The spatial dimension d of the operator prefactors.
+pub const DIM: Real = 2.0;
+
+/// Read-only view of the particle geometry that every operator needs.
+#[derive(Clone, Copy)]
+pub struct Geometry<'a> {
+    pub pos: &'a [Vec2],
+    pub kind: &'a [Kind],
+    pub nbr: &'a NeighborList,
+}
+
+/// Pair factor f_ij of the pressure gradient (MPS_METHOD.md §1.3).
+pub trait GradientForm: Copy + Send + Sync + 'static {
+    const NAME: &'static str;
+    /// Whether P̂_i (the local minimum pressure) is needed.
+    const USES_MIN: bool;
+    /// f_ij from P_i, P_j and P̂_i.
+    fn pair(p_i: Real, p_j: Real, p_hat_i: Real) -> Real;
+}
+
+/// G1, seed Eq. 6 with Eq. 9: f_ij = P_j - P̂_i, P̂_i = min(P_i, min_j P_j).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MinPressure;
+
+impl GradientForm for MinPressure {
+    const NAME: &'static str = "min_pressure";
+    const USES_MIN: bool = true;
+    #[inline(always)]
+    fn pair(_p_i: Real, p_j: Real, p_hat_i: Real) -> Real {
+        p_j - p_hat_i
+    }
+}
+
+/// G2, seed Eq. 10 (Toyoda et al. 2005): f_ij = P_j + P_i, an antisymmetric
+/// pair force that conserves momentum but is not zeroth-order consistent.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Toyoda;
+
+impl GradientForm for Toyoda {
+    const NAME: &'static str = "toyoda";
+    const USES_MIN: bool = false;
+    #[inline(always)]
+    fn pair(p_i: Real, p_j: Real, _p_hat_i: Real) -> Real {
+        p_j + p_i
+    }
+}
+
+/// Number density n_i = sum_j w(r_ij) over all neighbours (F, W, D, I) within
+/// re_n, for every particle with `rows(i)`; others get 0.
+pub fn number_density<K: Kernel>(
+    g: Geometry,
+    re: Real,
+    rows: impl Fn(usize) -> bool + Sync,
+    out: &mut [Real],
+) {
+    out.par_iter_mut()
+        .with_min_len(crate::par::MIN_LEN)
+        .enumerate()
+        .for_each(|(i, n)| {
+            *n = 0.0;
+            if !rows(i) {
+                return;
+            }
+            let pi = g.pos[i];
+            let mut s = 0.0;
+            for &j in g.nbr.of(i) {
+                s += K::w(norm2(sub(g.pos[j as usize], pi)).sqrt(), re);
+            }
+            *n = s;
+        });
+}
+
+/// Laplacian (2d/(lambda n0)) sum_j (phi_j - phi_i) w(r_ij) of a vector field
+/// at the particles where `rows(i)`, with `value(j)` giving phi at neighbour j
+/// as seen from i (this is where wall velocities enter).
+pub fn laplacian_vec<K: Kernel>(
+    g: Geometry,
+    rv: &RefValues,
+    field: &[Vec2],
+    rows: impl Fn(usize) -> bool + Sync,
+    out: &mut [Vec2],
+) {
+    let a = 2.0 * DIM / (rv.lambda * rv.n0);
+    out.par_iter_mut()
+        .with_min_len(crate::par::MIN_LEN)
+        .enumerate()
+        .for_each(|(i, o)| {
+            *o = [0.0, 0.0];
+            if !rows(i) {
+                return;
+            }
+            let (pi, fi) = (g.pos[i], field[i]);
+            let mut s = [0.0, 0.0];
+            for &j in g.nbr.of(i) {
+                let j = j as usize;
+                let w = K::w(norm2(sub(g.pos[j], pi)).sqrt(), rv.re);
+                s[0] += (field[j][0] - fi[0]) * w;
+                s[1] += (field[j][1] - fi[1]) * w;
+            }
+            *o = [a * s[0], a * s[1]];
+        });
+}
+
+/// Laplacian of a scalar field at one particle, over every neighbour within
+/// re (tests and diagnostics use it; the PPE assembles the same operator).
+pub fn laplacian_at<K: Kernel>(g: Geometry, rv: &RefValues, phi: &[Real], i: usize) -> Real {
+    let a = 2.0 * DIM / (rv.lambda * rv.n0);
+    let pi = g.pos[i];
+    let s: Real = g
+        .nbr
+        .of(i)
+        .iter()
+        .map(|&j| {
+            let j = j as usize;
+            (phi[j] - phi[i]) * K::w(norm2(sub(g.pos[j], pi)).sqrt(), rv.re)
+        })
+        .sum();
+    a * s
+}
+
+/// Divergence (d/n0) sum_j (u_ij · r_ij) w(r_ij)/r_ij^2 at one particle.
+pub fn divergence_at<K: Kernel>(g: Geometry, rv: &RefValues, u: &[Vec2], i: usize) -> Real {
+    let pi = g.pos[i];
+    let mut s = 0.0;
+    for &j in g.nbr.of(i) {
+        let j = j as usize;
+        let r = sub(g.pos[j], pi);
+        let r2 = norm2(r);
+        if r2 > 0.0 {
+            s += dot(sub(u[j], u[i]), r) * K::w(r2.sqrt(), rv.re) / r2;
+        }
+    }
+    DIM / rv.n0 * s
+}
+
+/// Gradient (d/n0) sum_j f_ij r_ij w(r_ij)/r_ij^2 of a scalar field at one
+/// particle, over every neighbour within re, with the pair factor of `G`.
+pub fn gradient_at<K: Kernel, G: GradientForm>(
+    g: Geometry,
+    rv: &RefValues,
+    phi: &[Real],
+    i: usize,
+) -> Vec2 {
+    let pi = g.pos[i];
+    let r2e = rv.re * rv.re;
+    let mut p_hat = phi[i];
+    if G::USES_MIN {
+        for &j in g.nbr.of(i) {
+            let j = j as usize;
+            if norm2(sub(g.pos[j], pi)) < r2e {
+                p_hat = p_hat.min(phi[j]);
+            }
+        }
+    }
+    let mut s = [0.0, 0.0];
+    for &j in g.nbr.of(i) {
+        let j = j as usize;
+        let r = sub(g.pos[j], pi);
+        let r2 = norm2(r);
+        if r2 < r2e && r2 > 0.0 {
+            let c = G::pair(phi[i], phi[j], p_hat) * K::w(r2.sqrt(), rv.re) / r2;
+            s[0] += c * r[0];
+            s[1] += c * r[1];
+        }
+    }
+    [DIM / rv.n0 * s[0], DIM / rv.n0 * s[1]]
+}

@@ -1,0 +1,120 @@
+//! Writing a run's results: `resolved.toml`, `metrics.json`,
+//! `timeseries.csv` and the SVG figures, all into a temporary folder that is
+//! renamed into place at the end, so a failed or killed run never leaves a
+//! half-written result folder.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use crate::config::RunConfig;
+use crate::run::RunOutput;
+
+/// Error while writing results.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{0}: exists and is not an mpsbench result folder (no metrics.json); refusing to replace it")]
+    NotAResultDir(PathBuf),
+    #[error("{path}: {message}")]
+    Format { path: PathBuf, message: String },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Refuses to clobber a folder that is not a previous result: an existing
+/// `dir` must be empty or hold a `metrics.json`.
+pub fn check_target(dir: &Path) -> Result<(), OutputError> {
+    if dir.exists() {
+        let empty = fs::read_dir(dir).map_err(io(dir))?.next().is_none();
+        if !empty && !dir.join("metrics.json").exists() {
+            return Err(OutputError::NotAResultDir(dir.to_path_buf()));
+        }
+    }
+    Ok(())
+}
+
+/// Writes the results of one run into `dir` atomically.
+pub fn write_run(dir: &Path, cfg: &RunConfig, out: &RunOutput) -> Result<(), OutputError> {
+    check_target(dir)?;
+    let parent = dir
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    fs::create_dir_all(parent).map_err(io(parent))?;
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "run".into());
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    if tmp.exists() {
+        fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
+    }
+    fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    let result = write_files(&tmp, cfg, out);
+    if let Err(e) = result {
+        let _ = fs::remove_dir_all(&tmp);
+        return Err(e);
+    }
+    if dir.exists() {
+        fs::remove_dir_all(dir).map_err(io(dir))?;
+    }
+    fs::rename(&tmp, dir).map_err(io(dir))?;
+    Ok(())
+}
+
+fn write_files(dir: &Path, cfg: &RunConfig, out: &RunOutput) -> Result<(), OutputError> {
+    let mut resolved = cfg.to_toml();
+    let mut files = toml::Table::new();
+    files.insert(
+        "scene_file".into(),
+        cfg.scene_file.display().to_string().into(),
+    );
+    if let Some(v) = &cfg.variant_file {
+        files.insert("variant_file".into(), v.display().to_string().into());
+    }
+    resolved.insert("source".into(), toml::Value::Table(files));
+    let text = toml::to_string_pretty(&resolved).map_err(|e| OutputError::Format {
+        path: dir.join("resolved.toml"),
+        message: e.to_string(),
+    })?;
+    let p = dir.join("resolved.toml");
+    fs::write(&p, text).map_err(io(&p))?;
+
+    let p = dir.join("metrics.json");
+    let json = serde_json::to_string_pretty(&out.metrics()).map_err(|e| OutputError::Format {
+        path: p.clone(),
+        message: e.to_string(),
+    })?;
+    fs::write(&p, json + "\n").map_err(io(&p))?;
+
+    let p = dir.join("timeseries.csv");
+    let mut w = csv::Writer::from_path(&p).map_err(|e| OutputError::Format {
+        path: p.clone(),
+        message: e.to_string(),
+    })?;
+    let csv_err = |e: csv::Error| OutputError::Format {
+        path: dir.join("timeseries.csv"),
+        message: e.to_string(),
+    };
+    w.write_record(&out.timeseries.header).map_err(csv_err)?;
+    for row in &out.timeseries.rows {
+        w.write_record(row.iter().map(|v| format!("{v:.9e}")))
+            .map_err(csv_err)?;
+    }
+    w.flush().map_err(io(&p))?;
+
+    for (name, svg) in &out.figures {
+        let p = dir.join(name);
+        fs::write(&p, svg).map_err(io(&p))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,192 @@
+//! Assembly of the PPE A x = b (MPS_METHOD.md §2.4) in the SPD form of
+//! -(1/rho) Laplacian(P):
+//!
+//! ```text
+//! a_L  = 2d / (lambda n0_lap)
+//! A_ii = (1/rho) a_L sum_{j in N_lap(i), j in U or S} w(r_ij) + alpha_c / dt^2
+//! A_ij = -(1/rho) a_L w(r_ij)                     for j in U
+//! b_i  = (gamma_s / dt^2) (n*_i - n0_n) / n0_n        (source S0, seed Eq. 15)
+//!   or = -(1/dt) div u*_i + (gamma / dt^2)(n^k_i - n0_n) / n0_n   (S1)
+//!      + a_L sum_{j in D} (g·r_ij) w(r_ij)            (dummy pressure D1)
+//! ```
+//! U is the set of Inner F/W/I particles (the unknowns), S the Surface ones
+//! (Dirichlet P = 0, so they add to the diagonal only), D the dummies.
+//!
+//! D1 and the free surface [PROJ]: the extrapolated dummy pressure
+//! P_i + rho g·r_ij is negative for dummies above the water line, and that
+//! suction pulled fluid up the side walls of the tank (measured: kinetic
+//! energy grew from the top corners until the run was noise). Dummy pressure
+//! is therefore max(0, P_i + rho g·r_ij); in the linear PPE the branch is
+//! taken with P^k: a dummy with P^k_i + rho g·r_ij <= 0 acts as a Dirichlet
+//! P = 0 neighbour (diagonal only), the others as the Neumann term above.
+
+use super::Csr;
+use crate::config::DummyPressure;
+use crate::kernel::{Kernel, Radii};
+use crate::math::{dot, norm2, sub, Real, Vec2};
+use crate::operators::{Geometry, DIM};
+use crate::par::{offsets_from_counts, Disjoint};
+use crate::particles::{Flag, Kind};
+use rayon::prelude::*;
+
+/// Sentinel of `index_of` for particles that are not unknowns.
+pub const NOT_UNKNOWN: u32 = u32::MAX;
+
+/// Everything the assembly reads besides the geometry.
+#[derive(Clone, Copy)]
+pub struct PpeInputs<'a> {
+    pub flag: &'a [Flag],
+    /// n* at the predicted positions.
+    pub n: &'a [Real],
+    pub radii: &'a Radii,
+    pub rho: Real,
+    pub dt: Real,
+    /// alpha_c (1/Pa), the compressibility term.
+    pub compressibility: Real,
+    /// gamma_s of the density source.
+    pub relaxation: Real,
+    /// S1 only: the velocity divergence div u* (at r*) and the number density
+    /// n^k at the start of the step, per particle; `None` selects S0.
+    pub divergence_source: Option<(&'a [Real], &'a [Real])>,
+    pub dummy: DummyPressure,
+    /// P^k, the pressure at the start of the step (decides which dummies lie
+    /// above the free surface, see the module notes).
+    pub p_prev: &'a [Real],
+    /// Gravity vector g (with the ramp applied).
+    pub gravity: Vec2,
+}
+
+/// The assembled system and the map between unknowns and particles,
+/// reused from step to step.
+#[derive(Debug, Default)]
+pub struct Assembly {
+    pub matrix: Csr,
+    pub rhs: Vec<f64>,
+    /// Particle id of every unknown.
+    pub particle_of: Vec<u32>,
+    /// Unknown index of every particle, or [`NOT_UNKNOWN`].
+    pub index_of: Vec<u32>,
+    counts: Vec<usize>,
+}
+
+impl Assembly {
+    /// Builds A and b for the current flags and positions.
+    pub fn assemble<K: Kernel>(&mut self, g: Geometry, inp: PpeInputs) {
+        let np = g.pos.len();
+        self.index_of.clear();
+        self.index_of.resize(np, NOT_UNKNOWN);
+        self.particle_of.clear();
+        for i in 0..np {
+            if g.kind[i].has_pressure() && inp.flag[i] == Flag::Inner {
+                self.index_of[i] = self.particle_of.len() as u32;
+                self.particle_of.push(i as u32);
+            }
+        }
+        let nu = self.particle_of.len();
+        let re = inp.radii.lap.re;
+        let re2 = re * re;
+        let a_l = 2.0 * DIM / (inp.radii.lap.lambda * inp.radii.lap.n0);
+        let n0 = inp.radii.n.n0;
+        let index_of = &self.index_of;
+        let particle_of = &self.particle_of;
+
+        // Pass 1: entries per row (the diagonal plus unknown neighbours in re_lap).
+        self.counts.resize(nu, 0);
+        self.counts
+            .par_iter_mut()
+            .with_min_len(crate::par::MIN_LEN)
+            .enumerate()
+            .for_each(|(row, c)| {
+                let i = particle_of[row] as usize;
+                let pi = g.pos[i];
+                *c = 1 + g
+                    .nbr
+                    .of(i)
+                    .iter()
+                    .filter(|&&j| {
+                        index_of[j as usize] != NOT_UNKNOWN
+                            && norm2(sub(g.pos[j as usize], pi)) < re2
+                    })
+                    .count();
+            });
+        let m = &mut self.matrix;
+        m.n = nu;
+        offsets_from_counts(&self.counts, &mut m.row_ptr);
+        let nnz = m.row_ptr[nu];
+        m.col.resize(nnz, 0);
+        m.val.resize(nnz, 0.0);
+        self.rhs.resize(nu, 0.0);
+
+        // Pass 2: fill each row, then sort it by column.
+        let (cols, vals) = (Disjoint::new(&mut m.col), Disjoint::new(&mut m.val));
+        let row_ptr = &m.row_ptr;
+        let inv_rho = 1.0 / inp.rho;
+        let c_comp = inp.compressibility / (inp.dt * inp.dt);
+        let src = inp.relaxation / (inp.dt * inp.dt);
+        self.rhs
+            .par_iter_mut()
+            .with_min_len(crate::par::MIN_LEN)
+            .enumerate()
+            .for_each(|(row, b)| {
+                let i = particle_of[row] as usize;
+                let pi = g.pos[i];
+                let (a, e) = (row_ptr[row], row_ptr[row + 1]);
+                // SAFETY: rows are disjoint ranges of the buffers sized above.
+                let (col, val) = unsafe { (cols.range(a, e), vals.range(a, e)) };
+                let mut diag = 0.0;
+                let mut dummy_rhs = 0.0;
+                let mut k = 1;
+                for &j in g.nbr.of(i) {
+                    let j = j as usize;
+                    let r = sub(g.pos[j], pi);
+                    let r2 = norm2(r);
+                    if r2 >= re2 {
+                        continue;
+                    }
+                    let w = K::w(r2.sqrt(), re);
+                    if g.kind[j] == Kind::Dummy {
+                        if inp.dummy == DummyPressure::Hydrostatic {
+                            let gr = dot(inp.gravity, r);
+                            if inp.p_prev[i] + inp.rho * gr > 0.0 {
+                                dummy_rhs += gr * w;
+                            } else {
+                                diag += w;
+                            }
+                        }
+                        continue;
+                    }
+                    if inp.flag[j] == Flag::Ignored {
+                        continue;
+                    }
+                    diag += w;
+                    if index_of[j] != NOT_UNKNOWN {
+                        col[k] = index_of[j] as usize;
+                        val[k] = -inv_rho * a_l * w;
+                        k += 1;
+                    }
+                }
+                col[0] = row;
+                val[0] = inv_rho * a_l * diag + c_comp;
+                sort_row(col, val);
+                *b = match inp.divergence_source {
+                    None => src * (inp.n[i] - n0) / n0,
+                    Some((div, n_old)) => -div[i] / inp.dt + src * (n_old[i] - n0) / n0,
+                } + a_l * dummy_rhs;
+            });
+    }
+}
+
+/// Insertion sort of one short row by column (rows hold ~30 entries).
+fn sort_row(col: &mut [usize], val: &mut [f64]) {
+    for a in 1..col.len() {
+        let (c, v) = (col[a], val[a]);
+        let mut b = a;
+        while b > 0 && col[b - 1] > c {
+            col[b] = col[b - 1];
+            val[b] = val[b - 1];
+            b -= 1;
+        }
+        col[b] = c;
+        val[b] = v;
+    }
+}

@@ -1,0 +1,23 @@
+//! Direct PPE solve by faer's sparse (supernodal) Cholesky factorisation.
+//! The reference the iterative solvers are tested against.
+
+use super::{Csr, DirectError};
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::Side;
+
+/// Solves A x = b for symmetric positive definite A; `x` is overwritten.
+pub fn solve(a: &Csr, b: &[f64], x: &mut [f64]) -> Result<(), DirectError> {
+    if a.n == 0 {
+        return Ok(());
+    }
+    // A is symmetric, so its CSR arrays are also its CSC arrays.
+    let symbolic = SymbolicSparseColMatRef::new_checked(a.n, a.n, &a.row_ptr, None, &a.col);
+    let mat = SparseColMatRef::new(symbolic, &a.val);
+    let llt = mat
+        .sp_cholesky(Side::Lower)
+        .map_err(|e| DirectError(format!("{e:?}")))?;
+    x.copy_from_slice(b);
+    llt.solve_in_place(faer::ColMut::from_slice_mut(x));
+    Ok(())
+}

@@ -1,0 +1,133 @@
+//! The pressure Poisson equation (MPS_METHOD.md §2.4): assembly and solvers.
+//!
+//! **Matrix type.** The PPE matrix is a plain CSR triple of `Vec`s
+//! ([`Csr`]) with sorted column indices. We own the arrays rather than use
+//! `sprs::CsMat` because (a) assembly writes rows in parallel into arrays
+//! sized by a count pass, which a plain triple allows without copies, (b) the
+//! hand-written PCG and IC(0) need nothing but slices, and (c) the matrix is
+//! symmetric, so the same arrays *are* its CSC form and faer's sparse
+//! Cholesky views them without a copy (`direct`). sprs would add a second
+//! representation and a conversion per step for no gain.
+
+pub mod assemble;
+pub mod direct;
+pub mod pcg;
+
+pub use assemble::{Assembly, PpeInputs};
+
+use crate::config::SolverKind;
+
+/// A square sparse matrix in compressed-row form, column indices sorted
+/// within each row.
+#[derive(Clone, Debug, Default)]
+pub struct Csr {
+    pub n: usize,
+    pub row_ptr: Vec<usize>,
+    pub col: Vec<usize>,
+    pub val: Vec<f64>,
+}
+
+impl Csr {
+    /// y = A x, rows in parallel.
+    pub fn spmv(&self, x: &[f64], y: &mut [f64]) {
+        use rayon::prelude::*;
+        y.par_iter_mut()
+            .with_min_len(crate::par::MIN_LEN)
+            .enumerate()
+            .for_each(|(i, yi)| {
+                let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+                let mut s = 0.0;
+                for k in a..b {
+                    s += self.val[k] * x[self.col[k]];
+                }
+                *yi = s;
+            });
+    }
+
+    pub fn nnz(&self) -> usize {
+        self.col.len()
+    }
+
+    /// The diagonal entry of row i (0 if absent).
+    pub fn diag(&self, i: usize) -> f64 {
+        let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+        match self.col[a..b].binary_search(&i) {
+            Ok(k) => self.val[a + k],
+            Err(_) => 0.0,
+        }
+    }
+}
+
+/// Outcome of one linear solve.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveStats {
+    pub iterations: usize,
+    /// ||b - A x|| / ||b|| at exit (0 for the direct solver, which is not measured).
+    pub relative_residual: f64,
+    pub converged: bool,
+}
+
+/// Error of the direct factorisation (the matrix was not positive definite).
+#[derive(Debug, thiserror::Error)]
+#[error("sparse Cholesky failed: {0}")]
+pub struct DirectError(pub String);
+
+/// The linear solver chosen by the variant's `solver` key, with its reusable
+/// workspace.
+#[derive(Debug)]
+pub struct LinearSolver {
+    pub kind: SolverKind,
+    pub tolerance: f64,
+    pub max_iterations: Option<usize>,
+    work: pcg::Workspace,
+}
+
+impl LinearSolver {
+    pub fn new(kind: SolverKind, tolerance: f64, max_iterations: Option<usize>) -> Self {
+        LinearSolver {
+            kind,
+            tolerance,
+            max_iterations,
+            work: pcg::Workspace::default(),
+        }
+    }
+
+    /// Solves A x = b; `x` holds the warm start on entry.
+    pub fn solve(&mut self, a: &Csr, b: &[f64], x: &mut [f64]) -> SolveStats {
+        let cap = self
+            .max_iterations
+            .unwrap_or_else(|| 2000usize.max((10.0 * (a.n as f64).sqrt()) as usize));
+        match self.kind {
+            SolverKind::Iccg => pcg::solve(
+                a,
+                b,
+                x,
+                pcg::Precond::Ic0,
+                self.tolerance,
+                cap,
+                &mut self.work,
+            ),
+            SolverKind::JacobiCg => pcg::solve(
+                a,
+                b,
+                x,
+                pcg::Precond::Jacobi,
+                self.tolerance,
+                cap,
+                &mut self.work,
+            ),
+            SolverKind::Direct => match direct::solve(a, b, x) {
+                Ok(()) => SolveStats {
+                    iterations: 1,
+                    relative_residual: 0.0,
+                    converged: true,
+                },
+                Err(_) => SolveStats {
+                    iterations: 1,
+                    relative_residual: f64::INFINITY,
+                    converged: false,
+                },
+            },
+        }
+    }
+}

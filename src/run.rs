@@ -1,0 +1,277 @@
+//! One run: the configuration turned into a concrete, monomorphised solver
+//! (the one `match` over kernel x gradient), the time loop with sampling and
+//! progress, and the run-level metrics every scene shares.
+
+use serde_json::{json, Map, Value};
+use std::time::Instant;
+
+use crate::boundary::Domain;
+use crate::config::{enum_name, GradientKind, KernelKind, RunConfig, Variant};
+use crate::diagnostics::Divergence;
+use crate::kernel::{CubicSpline, Kernel, Standard, Wendland};
+use crate::operators::{GradientForm, MinPressure, Toyoda};
+use crate::particles::Kind;
+use crate::scenes::{tank, SceneConfig};
+use crate::solver::Solver;
+
+/// Progress of a running simulation, reported to the caller's callback.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub t: f64,
+    pub t_end: f64,
+    pub step: usize,
+}
+
+/// What a scene's run function gets besides its own configuration.
+pub struct RunContext<'a> {
+    pub variant: &'a Variant,
+    pub progress: &'a mut (dyn FnMut(Progress) + Send),
+}
+
+/// A time series: a header and rows of numbers.
+#[derive(Clone, Debug, Default)]
+pub struct TimeSeries {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// Everything a run produces; `output` writes it to disk.
+#[derive(Clone, Debug, Default)]
+pub struct RunOutput {
+    /// Metrics every run has (steps, timing, PPE, divergence).
+    pub run_metrics: Map<String, Value>,
+    /// The scene's own metrics (errors against the analytic or reference data).
+    pub scene_metrics: Map<String, Value>,
+    pub timeseries: TimeSeries,
+    /// (file name, SVG text).
+    pub figures: Vec<(String, String)>,
+    pub divergence: Option<Divergence>,
+}
+
+impl RunOutput {
+    /// `metrics.json`: run metrics, then the scene's.
+    pub fn metrics(&self) -> Map<String, Value> {
+        let mut m = self.run_metrics.clone();
+        m.extend(self.scene_metrics.clone());
+        m
+    }
+
+    /// A one-line summary for the terminal.
+    pub fn summary(&self, headline: &str) -> String {
+        let m = self.metrics();
+        let get = |k: &str| m.get(k).cloned().unwrap_or(Value::Null);
+        let status = match &self.divergence {
+            Some(d) => format!(
+                "DIVERGED at step {} (t = {:.4} s): {}",
+                d.step, d.time, d.reason
+            ),
+            None => "ok".into(),
+        };
+        format!(
+            "{} / {}: {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s), PPE {:.1} it/step, {} = {}, {}",
+            get("scene").as_str().unwrap_or("?"),
+            get("variant").as_str().unwrap_or("?"),
+            get("particles"),
+            get("steps"),
+            get("wall_seconds").as_f64().unwrap_or(0.0),
+            get("particle_steps_per_second").as_f64().unwrap_or(0.0),
+            get("ppe_iterations_mean").as_f64().unwrap_or(0.0),
+            headline,
+            match get(headline).as_f64() {
+                Some(v) => format!("{v:.4}"),
+                None => "n/a".into(),
+            },
+            status
+        )
+    }
+}
+
+/// Runs a validated configuration on `threads` threads (default: all cores).
+///
+/// The run executes inside its own rayon pool, so the calling thread is not
+/// a bystander that hands every parallel loop to another thread (measured:
+/// that hand-off cost 45 % of a small tank's run time).
+pub fn run(
+    cfg: &RunConfig,
+    threads: Option<usize>,
+    progress: &mut (dyn FnMut(Progress) + Send),
+) -> Result<RunOutput, rayon::ThreadPoolBuildError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build()?;
+    Ok(pool.install(|| dispatch(cfg, progress)))
+}
+
+/// The one `match` that turns variant choices into types: every loop below
+/// it is monomorphised.
+fn dispatch(cfg: &RunConfig, progress: &mut (dyn FnMut(Progress) + Send)) -> RunOutput {
+    match (cfg.variant.kernel, cfg.variant.gradient) {
+        (KernelKind::Standard, GradientKind::MinPressure) => {
+            run_with::<Standard, MinPressure>(cfg, progress)
+        }
+        (KernelKind::Standard, GradientKind::Toyoda) => run_with::<Standard, Toyoda>(cfg, progress),
+        (KernelKind::Wendland, GradientKind::MinPressure) => {
+            run_with::<Wendland, MinPressure>(cfg, progress)
+        }
+        (KernelKind::Wendland, GradientKind::Toyoda) => run_with::<Wendland, Toyoda>(cfg, progress),
+        (KernelKind::Bspline, GradientKind::MinPressure) => {
+            run_with::<CubicSpline, MinPressure>(cfg, progress)
+        }
+        (KernelKind::Bspline, GradientKind::Toyoda) => {
+            run_with::<CubicSpline, Toyoda>(cfg, progress)
+        }
+    }
+}
+
+fn run_with<K: Kernel, G: GradientForm>(
+    cfg: &RunConfig,
+    progress: &mut (dyn FnMut(Progress) + Send),
+) -> RunOutput {
+    let ctx = RunContext {
+        variant: &cfg.variant,
+        progress,
+    };
+    let mut out = match &cfg.scene {
+        SceneConfig::Tank(c) => tank::run::<K, G>(c, ctx),
+    };
+    let v = &cfg.variant;
+    let m = &mut out.run_metrics;
+    m.insert("scene".into(), json!(cfg.scene.name()));
+    m.insert("variant".into(), json!(v.name));
+    m.insert("kernel".into(), json!(enum_name(&v.kernel)));
+    m.insert("gradient".into(), json!(enum_name(&v.gradient)));
+    m.insert("solver".into(), json!(enum_name(&v.solver)));
+    m.insert("wall".into(), json!(enum_name(&v.wall)));
+    m.insert("beta".into(), json!(v.beta));
+    m.insert("t_end".into(), json!(cfg.scene.t_end()));
+    m.insert("mpsbench_version".into(), json!(env!("CARGO_PKG_VERSION")));
+    m.insert("threads".into(), json!(rayon::current_num_threads()));
+    out
+}
+
+/// The time loop shared by every scene: steps until `t_end` (the last step
+/// may overshoot by less than one dt: shortening it would inflate the
+/// density source by 1/dt^2), samples every `interval` of simulated time
+/// through `sample` (which returns the scene's columns, `columns`), reports
+/// progress, and stops at the first divergence.
+pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
+    s: &mut Solver<K, G, D>,
+    t_end: f64,
+    interval: f64,
+    columns: &[&str],
+    progress: &mut (dyn FnMut(Progress) + Send),
+    mut sample: impl FnMut(&Solver<K, G, D>) -> Vec<f64>,
+) -> RunOutput {
+    let start = Instant::now();
+    let mut ts = TimeSeries {
+        header: ["t", "dt", "ppe_iterations", "kinetic_energy", "max_speed"]
+            .iter()
+            .chain(columns)
+            .map(|c| c.to_string())
+            .collect(),
+        rows: Vec::new(),
+    };
+    let mut next_sample = interval;
+    let (mut it_total, mut it_max, mut it_since, mut steps_since) =
+        (0usize, 0usize, 0usize, 0usize);
+    let (mut clamped_frac, mut surface_frac, mut collisions, mut dt_sum) = (0.0, 0.0, 0usize, 0.0);
+    let mut unconverged = 0usize;
+    let mut divergence = None;
+    let fluid = s.particles.count(Kind::Fluid).max(1) as f64;
+    let mut last_report = Instant::now();
+    while s.t < t_end - 1e-12 {
+        let verdict = s.step();
+        let st = s.last;
+        it_total += st.ppe_iterations;
+        it_max = it_max.max(st.ppe_iterations);
+        it_since += st.ppe_iterations;
+        steps_since += 1;
+        dt_sum += st.dt;
+        collisions += st.collisions;
+        clamped_frac += st.clamped as f64 / st.ppe_unknowns.max(1) as f64;
+        surface_frac += st.surface as f64 / fluid;
+        if !st.ppe_converged {
+            unconverged += 1;
+        }
+        let done = s.t >= t_end - 1e-12;
+        if s.t >= next_sample - 1e-12 || verdict.is_some() || done {
+            let mut row = vec![
+                s.t,
+                st.dt,
+                it_since as f64 / steps_since as f64,
+                st.kinetic_energy,
+                st.max_speed,
+            ];
+            row.extend(sample(s));
+            ts.rows.push(row);
+            it_since = 0;
+            steps_since = 0;
+            while next_sample <= s.t + 1e-12 {
+                next_sample += interval;
+            }
+        }
+        if last_report.elapsed().as_millis() >= 100 || done {
+            progress(Progress {
+                t: s.t,
+                t_end,
+                step: s.step,
+            });
+            last_report = Instant::now();
+        }
+        if verdict.is_some() {
+            divergence = verdict;
+            break;
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let steps = s.step.max(1) as f64;
+    let p = &s.particles;
+    let mut m = Map::new();
+    m.insert("particles".into(), json!(p.len()));
+    m.insert("fluid_particles".into(), json!(p.count(Kind::Fluid)));
+    m.insert("wall_particles".into(), json!(p.count(Kind::Wall)));
+    m.insert("dummy_particles".into(), json!(p.count(Kind::Dummy)));
+    m.insert("l0".into(), json!(s.params.l0));
+    m.insert("n0".into(), json!(s.params.radii.n.n0));
+    m.insert("lambda_lap".into(), json!(s.params.radii.lap.lambda));
+    m.insert("steps".into(), json!(s.step));
+    m.insert("t_final".into(), json!(s.t));
+    m.insert("dt_mean".into(), json!(dt_sum / steps));
+    m.insert("wall_seconds".into(), json!(wall));
+    m.insert(
+        "particle_steps_per_second".into(),
+        json!(p.len() as f64 * steps / wall.max(1e-9)),
+    );
+    m.insert("ppe_iterations_mean".into(), json!(it_total as f64 / steps));
+    m.insert("ppe_iterations_max".into(), json!(it_max));
+    m.insert("ppe_unconverged_steps".into(), json!(unconverged));
+    m.insert("clamped_fraction_mean".into(), json!(clamped_frac / steps));
+    m.insert("surface_fraction_mean".into(), json!(surface_frac / steps));
+    m.insert("collisions".into(), json!(collisions));
+    m.insert(
+        "warnings".into(),
+        serde_json::to_value(&s.guard.warnings).unwrap_or(Value::Null),
+    );
+    m.insert("diverged".into(), json!(divergence.is_some()));
+    m.insert(
+        "diverged_reason".into(),
+        json!(divergence.as_ref().map(|d| d.reason.clone())),
+    );
+    m.insert(
+        "diverged_step".into(),
+        json!(divergence.as_ref().map(|d| d.step)),
+    );
+    m.insert(
+        "diverged_time".into(),
+        json!(divergence.as_ref().map(|d| d.time)),
+    );
+    RunOutput {
+        run_metrics: m,
+        scene_metrics: Map::new(),
+        timeseries: ts,
+        figures: Vec::new(),
+        divergence,
+    }
+}

@@ -1,0 +1,82 @@
+//! Scenes: what to simulate. Each scene has a typed configuration, a builder
+//! (particles, domain, what the scene needs) and its own probes and metrics.
+
+pub mod tank;
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use crate::config::{dotted_keys, ConfigError};
+
+/// A scene file: `scene = "<name>"` selects the scene, the other keys are its own.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "scene", rename_all = "snake_case")]
+pub enum SceneConfig {
+    /// Hydrostatic tank (MPS_METHOD.md §6.1).
+    Tank(tank::TankConfig),
+}
+
+impl SceneConfig {
+    /// Reads a scene from a parsed TOML table; `file` names the source in errors.
+    pub fn from_table(table: toml::Table, file: &Path) -> Result<Self, ConfigError> {
+        let parse_err = |message: String| ConfigError::Parse {
+            file: file.to_path_buf(),
+            message,
+        };
+        match table.get("scene") {
+            None => {
+                return Err(parse_err(
+                    "missing key `scene`; allowed: scene = \"tank\"".into(),
+                ))
+            }
+            Some(toml::Value::String(s)) if s == "tank" => {}
+            Some(v) => {
+                return Err(parse_err(format!(
+                    "key `scene` = {v}: unknown scene; allowed: \"tank\""
+                )))
+            }
+        }
+        toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| parse_err(e.message().to_string()))
+    }
+
+    /// The scene as a TOML table (with its `scene` key).
+    pub fn to_table(&self) -> toml::Table {
+        toml::Table::try_from(self).expect("scene serialises")
+    }
+
+    /// The keys `--set` may change.
+    pub fn keys(&self) -> Vec<String> {
+        let mut t = self.to_table();
+        t.remove("scene");
+        let mut keys = Vec::new();
+        dotted_keys(&t, "", &mut keys);
+        keys
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            SceneConfig::Tank(_) => "tank",
+        }
+    }
+
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        match self {
+            SceneConfig::Tank(c) => c.validate(origin),
+        }
+    }
+
+    /// l0, the initial particle spacing.
+    pub fn l0(&self) -> f64 {
+        match self {
+            SceneConfig::Tank(c) => c.l0(),
+        }
+    }
+
+    pub fn t_end(&self) -> f64 {
+        match self {
+            SceneConfig::Tank(c) => c.t_end,
+        }
+    }
+}

@@ -1,0 +1,454 @@
+//! Hydrostatic tank (MPS_METHOD.md §6.1): still water of depth H in a tank of
+//! width W with staircase walls. The analytic pressure rho g (y_s - y) makes
+//! it the first accuracy and noise check of every variant.
+
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Map, Value};
+
+use crate::boundary::{dummy_layers, staircase, Domain};
+use crate::config::ConfigError;
+use crate::diagnostics::Limits;
+use crate::kernel::Kernel;
+use crate::math::{norm2, sub, Real, Vec2, G};
+use crate::operators::GradientForm;
+use crate::particles::{Flag, Kind, Particles};
+use crate::plot::{self, Scatter};
+use crate::run::{drive, RunContext, RunOutput};
+use crate::solver::{Params, Solver, RHO};
+
+/// Scene keys of `benchmarks/tank.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TankConfig {
+    /// W: inner width of the tank (m).
+    pub width: f64,
+    /// H: water depth (m).
+    pub depth: f64,
+    /// Height of the side walls above the floor (m); at least the depth.
+    pub wall_height: f64,
+    /// Resolution H/l0.
+    pub h_over_l0: f64,
+    /// End of the run (s).
+    pub t_end: f64,
+    /// t_ramp: gravity ramp time (s), MPS_METHOD.md §3.7.
+    pub t_ramp: f64,
+    /// Time between samples of the probes and the time series (s).
+    pub sample_interval: f64,
+}
+
+impl Default for TankConfig {
+    fn default() -> Self {
+        TankConfig {
+            width: 0.4,
+            depth: 0.4,
+            wall_height: 0.5,
+            h_over_l0: 40.0,
+            t_end: 5.0,
+            t_ramp: 0.1,
+            sample_interval: 0.01,
+        }
+    }
+}
+
+impl TankConfig {
+    pub fn l0(&self) -> f64 {
+        self.depth / self.h_over_l0
+    }
+
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        let bad = |key: &str, value: f64, allowed: &str| {
+            Err(ConfigError::Invalid {
+                origin: origin.into(),
+                key: key.into(),
+                value: value.to_string(),
+                allowed: allowed.into(),
+            })
+        };
+        if !(self.width > 0.0 && self.width.is_finite()) {
+            return bad("width", self.width, "allowed: width > 0 (m)");
+        }
+        if !(self.depth > 0.0 && self.depth.is_finite()) {
+            return bad("depth", self.depth, "allowed: depth > 0 (m)");
+        }
+        if self.wall_height.is_nan() || self.wall_height < self.depth {
+            return bad(
+                "wall_height",
+                self.wall_height,
+                "allowed: wall_height >= depth (m)",
+            );
+        }
+        if !(self.h_over_l0 >= 4.0 && self.h_over_l0 <= 2000.0) {
+            return bad(
+                "h_over_l0",
+                self.h_over_l0,
+                "allowed: 4 <= h_over_l0 <= 2000 (l0 = depth / h_over_l0 > 0)",
+            );
+        }
+        let cols = self.width / self.l0();
+        if (cols - cols.round()).abs() > 1e-6 || cols < 4.0 {
+            return bad(
+                "width",
+                self.width,
+                "allowed: a whole number (>= 4) of spacings l0 = depth / h_over_l0",
+            );
+        }
+        if !(self.t_end > 0.0 && self.t_end.is_finite()) {
+            return bad("t_end", self.t_end, "allowed: t_end > 0 (s)");
+        }
+        if !(self.t_ramp >= 0.0 && self.t_ramp < self.t_end) {
+            return bad("t_ramp", self.t_ramp, "allowed: 0 <= t_ramp < t_end (s)");
+        }
+        if !(self.sample_interval > 0.0 && self.sample_interval <= self.t_end) {
+            return bad(
+                "sample_interval",
+                self.sample_interval,
+                "allowed: 0 < sample_interval <= t_end (s)",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// The tank's fluid region {0 < x < W, y > 0}; walls are the floor y = 0 and
+/// the sides x = 0, x = W.
+#[derive(Clone, Copy, Debug)]
+pub struct TankDomain {
+    pub width: Real,
+    pub top: Real,
+}
+
+impl Domain for TankDomain {
+    fn phi(&self, p: Vec2) -> Real {
+        let (x, y, w) = (p[0], p[1], self.width);
+        if x >= 0.0 && x <= w && y >= 0.0 {
+            x.min(w - x).min(y)
+        } else {
+            let dx = (-x).max(x - w).max(0.0);
+            let dy = (-y).max(0.0);
+            -(dx * dx + dy * dy).sqrt()
+        }
+    }
+
+    fn bounds(&self) -> (Vec2, Vec2) {
+        let m = 0.5 * self.width;
+        ([-m, -m], [self.width + m, self.top + m])
+    }
+}
+
+/// Fluid on the lattice ((i + 1/2) l0, (j + 1/2) l0), walls and dummies below
+/// and beside it, all at rest with the hydrostatic pressure rho g (H - y).
+pub fn build(c: &TankConfig, nd: usize) -> Particles {
+    let l0 = c.l0();
+    let nx = (c.width / l0).round() as usize;
+    let ny = (c.depth / l0).round() as usize;
+    let nwall = (c.wall_height / l0).round() as usize;
+    let mut p = Particles::with_capacity(nx * ny + 2 * (nd + 1) * (nwall + nx));
+    for j in 0..ny {
+        for i in 0..nx {
+            p.push(
+                [(i as Real + 0.5) * l0, (j as Real + 0.5) * l0],
+                Kind::Fluid,
+            );
+        }
+    }
+    let domain = TankDomain {
+        width: c.width,
+        top: c.wall_height,
+    };
+    let off = (nd + 1) as Real;
+    staircase(
+        &domain,
+        [(-off + 0.5) * l0, (-off + 0.5) * l0],
+        l0,
+        (nx + 2 * (nd + 1), nwall + nd + 1),
+        nd,
+        |q| q[1] < c.wall_height,
+        &mut p,
+    );
+    let h = ny as Real * l0;
+    for i in 0..p.len() {
+        p.pressure[i] = RHO * G * (h - p.pos[i][1]).max(0.0);
+    }
+    p
+}
+
+/// Time averages of the §6.1 metrics over the second half of the run.
+#[derive(Default)]
+struct Accum {
+    samples: usize,
+    l2: f64,
+    l2_half: f64,
+    linf: f64,
+    noise: f64,
+    wall_l2: f64,
+    max_speed: f64,
+    rms_speed: f64,
+    surface_drift: f64,
+    density_drift: f64,
+    side_force: f64,
+    probe: Vec<f64>,
+}
+
+/// Instantaneous tank measurements of one sample.
+struct Sample {
+    surface: f64,
+    l2: f64,
+    l2_half: f64,
+    linf: f64,
+    noise: f64,
+    wall_l2: f64,
+    max_speed: f64,
+    rms_speed: f64,
+    side_force: f64,
+    probe: f64,
+}
+
+/// y_s: mean over columns of width l0 at least re_lap from the side walls of
+/// the highest fluid particle's y (MPS_METHOD.md §6.1).
+fn surface_height(p: &Particles, width: Real, l0: Real, re_lap: Real) -> Real {
+    let nx = (width / l0).round() as usize;
+    let skip = (re_lap / l0).ceil() as usize;
+    let mut top = vec![Real::MIN; nx];
+    for (r, k) in p.pos.iter().zip(&p.kind) {
+        if *k == Kind::Fluid && r[0] >= 0.0 && r[0] < width {
+            let c = ((r[0] / l0) as usize).min(nx - 1);
+            top[c] = top[c].max(r[1]);
+        }
+    }
+    let cols: Vec<Real> = top[skip.min(nx / 2)..nx - skip.min(nx / 2)]
+        .iter()
+        .copied()
+        .filter(|v| *v > Real::MIN)
+        .collect();
+    cols.iter().sum::<Real>() / cols.len().max(1) as Real
+}
+
+fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, TankDomain>, c: &TankConfig) -> Sample {
+    let p = &s.particles;
+    let l0 = s.params.l0;
+    let re_lap = s.params.radii.lap.re;
+    let ys = surface_height(p, c.width, l0, re_lap);
+    let rgh = RHO * G * c.depth;
+    let (mut e2, mut e2h, mut a2, mut a2h, mut linf) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
+    let (mut sy, mut sp, mut syy, mut syp, mut m) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..p.len() {
+        if !s.interior[i] {
+            continue;
+        }
+        let (y, pr) = (p.pos[i][1], p.pressure[i]);
+        let pa = RHO * G * (ys - y);
+        let pah = RHO * G * (ys + 0.5 * l0 - y);
+        e2 += (pr - pa).powi(2);
+        a2 += pa * pa;
+        e2h += (pr - pah).powi(2);
+        a2h += pah * pah;
+        linf = linf.max((pr - pa).abs() / rgh);
+        sy += y;
+        sp += pr;
+        syy += y * y;
+        syp += y * pr;
+        m += 1.0;
+    }
+    // Noise: std of the residual of the least-squares line p_fit(y).
+    let slope = (m * syp - sy * sp) / (m * syy - sy * sy);
+    let icpt = (sp - slope * sy) / m;
+    let mut res2 = 0.0;
+    for i in 0..p.len() {
+        if s.interior[i] {
+            let (y, pr) = (p.pos[i][1], p.pressure[i]);
+            res2 += (pr - (icpt + slope * y)).powi(2);
+        }
+    }
+    // Wall particles below the surface, and the force on the left side wall.
+    let (mut w2, mut wa2, mut force) = (0.0, 0.0, 0.0);
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Wall || p.pos[i][1] >= ys {
+            continue;
+        }
+        let pa = RHO * G * (ys - p.pos[i][1]);
+        w2 += (p.pressure[i] - pa).powi(2);
+        wa2 += pa * pa;
+        if p.pos[i][0] < 0.0 && p.pos[i][1] > 0.0 {
+            force += p.pressure[i] * l0;
+        }
+    }
+    // Bottom probe: kernel-weighted fluid pressure within re_lap of (W/2, l0/2).
+    let probe_at = [0.5 * c.width, 0.5 * l0];
+    let (mut pw, mut ww) = (0.0, 0.0);
+    let (mut umax, mut u2, mut nf) = (0.0f64, 0.0, 0.0);
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        let w = K::w(norm2(sub(p.pos[i], probe_at)).sqrt(), re_lap);
+        pw += w * p.pressure[i];
+        ww += w;
+        let sp2 = norm2(p.vel[i]);
+        umax = umax.max(sp2.sqrt());
+        u2 += sp2;
+        nf += 1.0;
+    }
+    let uref = (G * c.depth).sqrt();
+    Sample {
+        surface: ys,
+        l2: (e2 / a2).sqrt(),
+        l2_half: (e2h / a2h).sqrt(),
+        linf,
+        noise: (res2 / m).sqrt() / rgh,
+        wall_l2: (w2 / wa2).sqrt(),
+        max_speed: umax / uref,
+        rms_speed: (u2 / nf).sqrt() / uref,
+        side_force: force / (0.5 * RHO * G * ys * ys) - 1.0,
+        probe: if ww > 0.0 { pw / ww } else { 0.0 },
+    }
+}
+
+/// Runs the tank with kernel `K` and gradient form `Gr`.
+pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunOutput {
+    let l0 = c.l0();
+    let params = Params::new::<K>(ctx.variant, l0, c.t_ramp, (G * c.depth).sqrt());
+    let nd = dummy_layers(params.radii.re_max() / l0);
+    let particles = build(c, nd);
+    let fluid = particles.count(Kind::Fluid) as f64;
+    let domain = TankDomain {
+        width: c.width,
+        top: c.wall_height,
+    };
+    let mass = RHO * l0 * l0 * fluid;
+    let limits = Limits {
+        u_cap: 3.0 * (2.0 * G * c.depth).sqrt(),
+        // Still water has no potential energy to release; the floor (PROJ)
+        // corresponds to an RMS speed of about 0.045 sqrt(gH).
+        e_available: 1e-3 * mass * G * c.depth,
+        l0,
+        fixed_dt: ctx.variant.dt.is_some(),
+    };
+    let mut solver: Solver<K, Gr, TankDomain> = Solver::new(particles, params, domain, limits);
+    let y0 = surface_height(&solver.particles, c.width, l0, solver.params.radii.lap.re);
+    let mut acc = Accum::default();
+    let t_avg = 0.5 * c.t_end;
+    let columns = [
+        "surface_y",
+        "p_bottom_probe",
+        "pressure_l2_rel",
+        "pressure_noise_rel",
+    ];
+    let mut out = drive(
+        &mut solver,
+        c.t_end,
+        c.sample_interval,
+        &columns,
+        ctx.progress,
+        |s| {
+            let m = measure(s, c);
+            if s.t >= t_avg - 1e-12 {
+                acc.samples += 1;
+                acc.l2 += m.l2;
+                acc.l2_half += m.l2_half;
+                acc.linf += m.linf;
+                acc.noise += m.noise;
+                acc.wall_l2 += m.wall_l2;
+                acc.max_speed += m.max_speed;
+                acc.rms_speed += m.rms_speed;
+                acc.surface_drift += (m.surface - y0) / c.depth;
+                acc.density_drift += s.last.density_drift;
+                acc.side_force += m.side_force;
+                acc.probe.push(m.probe);
+            }
+            vec![m.surface, m.probe, m.l2, m.noise]
+        },
+    );
+    let k = acc.samples.max(1) as f64;
+    let avg = |v: f64| {
+        if acc.samples > 0 {
+            json!(v / k)
+        } else {
+            Value::Null
+        }
+    };
+    let probe_mean = acc.probe.iter().sum::<f64>() / acc.probe.len().max(1) as f64;
+    let probe_std = (acc
+        .probe
+        .iter()
+        .map(|v| (v - probe_mean).powi(2))
+        .sum::<f64>()
+        / acc.probe.len().max(1) as f64)
+        .sqrt();
+    let mut m = Map::new();
+    m.insert("pressure_l2_rel".into(), avg(acc.l2));
+    m.insert("pressure_l2_rel_surface_half_l0".into(), avg(acc.l2_half));
+    m.insert("pressure_linf_rel".into(), avg(acc.linf));
+    m.insert("pressure_noise_rel".into(), avg(acc.noise));
+    m.insert("wall_pressure_l2_rel".into(), avg(acc.wall_l2));
+    m.insert("max_speed".into(), avg(acc.max_speed));
+    m.insert("rms_speed".into(), avg(acc.rms_speed));
+    m.insert("surface_drift_rel".into(), avg(acc.surface_drift));
+    m.insert("density_drift".into(), avg(acc.density_drift));
+    m.insert("side_wall_force_rel_err".into(), avg(acc.side_force));
+    m.insert(
+        "probe_bottom_mean_rel".into(),
+        if acc.samples > 0 {
+            json!(probe_mean / (RHO * G * c.depth))
+        } else {
+            Value::Null
+        },
+    );
+    m.insert(
+        "probe_bottom_std_rel".into(),
+        if acc.samples > 0 {
+            json!(probe_std / (RHO * G * c.depth))
+        } else {
+            Value::Null
+        },
+    );
+    m.insert("averaging_window_s".into(), json!([t_avg, c.t_end]));
+    m.insert("averaging_samples".into(), json!(acc.samples));
+    out.scene_metrics = m;
+    out.figures
+        .push(("pressure_vs_depth.svg".into(), pressure_figure(&solver, c)));
+    out
+}
+
+/// Fluid particles' pressure against height over the analytic line.
+fn pressure_figure<K: Kernel, Gr: GradientForm>(
+    s: &Solver<K, Gr, TankDomain>,
+    c: &TankConfig,
+) -> String {
+    let p = &s.particles;
+    let ys = surface_height(p, c.width, s.params.l0, s.params.radii.lap.re);
+    let mut interior = Vec::new();
+    let mut other = Vec::new();
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        let pt = (p.pressure[i] / 1000.0, p.pos[i][1]);
+        if s.interior[i] {
+            interior.push(pt);
+        } else if p.flag[i] != Flag::Ignored {
+            other.push(pt);
+        }
+    }
+    let line = vec![(RHO * G * ys / 1000.0, 0.0), (0.0, ys)];
+    plot::scatter_with_line(
+        &format!(
+            "Hydrostatic tank, t = {:.2} s: pressure against height",
+            s.t
+        ),
+        "pressure p (kPa)",
+        "height y (m)",
+        &[
+            Scatter {
+                label: "interior fluid",
+                points: &interior,
+                colour: (31, 119, 180),
+            },
+            Scatter {
+                label: "near wall / surface",
+                points: &other,
+                colour: (255, 127, 14),
+            },
+        ],
+        Some(("analytic rho g (y_s - y)", &line)),
+    )
+}

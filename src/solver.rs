@@ -1,0 +1,612 @@
+//! The incompressible MPS projection step (MPS_METHOD.md §2.1), generic over
+//! the kernel `K`, the gradient form `G` and the scene's domain `D`, so that
+//! every particle loop is monomorphised.
+//!
+//! One step: neighbours at r^k (only when viscosity or collision need them)
+//! -> predictor (gravity, viscosity) -> collision -> neighbours at r* ->
+//! number density n* -> free-surface flags -> PPE assembly and solve ->
+//! negative-pressure clamp -> pressure-gradient correction (Eq. 16) ->
+//! diagnostics -> next dt.
+
+use std::marker::PhantomData;
+
+use crate::boundary::Domain;
+use crate::config::{Collision, DummyPressure, NegativePressure, SolverKind, SourceKind, Variant};
+use crate::diagnostics::{Checks, Divergence, Guard, Limits};
+use crate::kernel::{Kernel, Radii};
+use crate::math::{dot, norm, norm2, scale, sub, Real, Vec2, G};
+use crate::neighbors::{CellList, NeighborList};
+use crate::operators::{self, Geometry, GradientForm, DIM};
+use crate::particles::{Flag, Kind, Particles};
+use crate::ppe::{Assembly, LinearSolver, PpeInputs};
+use rayon::prelude::*;
+
+/// Water density rho (kg/m^3), MPS_METHOD.md §0.
+pub const RHO: Real = 1000.0;
+
+/// Numerical parameters of a run, derived from the variant and the scene.
+#[derive(Clone, Debug)]
+pub struct Params {
+    /// l0: the initial particle spacing (m).
+    pub l0: Real,
+    pub radii: Radii,
+    /// beta of rule F1 (seed Eq. 18).
+    pub beta: Real,
+    /// nu (m^2/s).
+    pub viscosity: Real,
+    pub cfl: Real,
+    pub fixed_dt: Option<Real>,
+    pub collision: Collision,
+    pub dummy: DummyPressure,
+    pub negative: NegativePressure,
+    pub compressibility: Real,
+    pub relaxation: Real,
+    pub source: SourceKind,
+    pub solver: SolverKind,
+    pub tolerance: Real,
+    pub max_iterations: Option<usize>,
+    /// t_ramp: gravity grows linearly from 0 to g over [0, t_ramp] (§3.7).
+    pub t_ramp: Real,
+    /// U_ref: the scene's characteristic speed (sqrt(g H)), a floor under
+    /// |u|_max in the CFL limit so a fluid at rest does not get a huge dt.
+    pub u_ref: Real,
+}
+
+impl Params {
+    pub fn new<K: Kernel>(v: &Variant, l0: Real, t_ramp: Real, u_ref: Real) -> Self {
+        Params {
+            l0,
+            radii: Radii::compute::<K>(v.re_n, v.re_grad, v.re_lap, l0),
+            beta: v.beta,
+            viscosity: v.viscosity,
+            cfl: v.cfl,
+            fixed_dt: v.dt,
+            collision: v.collision.clone(),
+            dummy: v.dummy_pressure,
+            negative: v.negative_pressure,
+            compressibility: v.compressibility,
+            relaxation: v.source_relaxation,
+            source: v.source,
+            solver: v.solver,
+            tolerance: v.tolerance,
+            max_iterations: v.max_iterations,
+            t_ramp,
+            u_ref,
+        }
+    }
+}
+
+/// What one step did, for the time series and the metrics.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepStats {
+    pub dt: Real,
+    pub ppe_iterations: usize,
+    pub ppe_residual: Real,
+    pub ppe_converged: bool,
+    pub ppe_unknowns: usize,
+    pub clamped: usize,
+    pub surface: usize,
+    pub collisions: usize,
+    pub max_speed: Real,
+    pub kinetic_energy: Real,
+    pub density_drift: Real,
+}
+
+/// The I-MPS solver state.
+pub struct Solver<K: Kernel, G: GradientForm, D: Domain> {
+    pub particles: Particles,
+    pub params: Params,
+    pub domain: D,
+    pub limits: Limits,
+    pub t: Real,
+    pub step: usize,
+    pub dt: Real,
+    pub guard: Guard,
+    pub last: StepStats,
+    /// Interior flag of 6.x metrics: Inner fluid with no Surface, Wall or
+    /// Dummy neighbour within 1.5 l0 (set every step).
+    pub interior: Vec<bool>,
+    cells: CellList,
+    /// Neighbours at the predicted positions r* (radius re_max).
+    pub nbr: NeighborList,
+    nbr_old: NeighborList,
+    acc: Vec<Vec2>,
+    /// S1 scratch: n^k and div u*.
+    n_old: Vec<Real>,
+    div: Vec<Real>,
+    asm: Assembly,
+    linear: LinearSolver,
+    x: Vec<Real>,
+    _ops: PhantomData<(K, G)>,
+}
+
+impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
+    /// Sets up the solver; `particles` hold the initial state (pressure may
+    /// be hydrostatic, it is the first warm start).
+    pub fn new(particles: Particles, params: Params, domain: D, limits: Limits) -> Self {
+        let n = particles.len();
+        let linear = LinearSolver::new(params.solver, params.tolerance, params.max_iterations);
+        let mut s = Solver {
+            particles,
+            params,
+            domain,
+            limits,
+            t: 0.0,
+            step: 0,
+            dt: 0.0,
+            guard: Guard::default(),
+            last: StepStats::default(),
+            interior: vec![false; n],
+            cells: CellList::default(),
+            nbr: NeighborList::default(),
+            nbr_old: NeighborList::default(),
+            acc: vec![[0.0; 2]; n],
+            n_old: Vec::new(),
+            div: Vec::new(),
+            asm: Assembly::default(),
+            linear,
+            x: Vec::new(),
+            _ops: PhantomData,
+        };
+        s.dt = s.next_dt();
+        s
+    }
+
+    /// Gravity vector with the ramp of §3.7 applied at time t.
+    pub fn gravity(&self, t: Real) -> Vec2 {
+        let f = if self.params.t_ramp > 0.0 {
+            (t / self.params.t_ramp).min(1.0)
+        } else {
+            1.0
+        };
+        [0.0, -G * f]
+    }
+
+    fn next_dt(&self) -> Real {
+        if let Some(dt) = self.params.fixed_dt {
+            return dt;
+        }
+        let p = &self.particles;
+        let umax = max_fluid_speed(p);
+        let mut dt = self.params.cfl * self.params.l0 / umax.max(self.params.u_ref);
+        if self.params.viscosity > 0.0 {
+            // Explicit viscous limit with a factor 0.5 (MPS_METHOD.md §2.6).
+            dt = dt.min(0.5 * self.params.radii.lap.lambda / (2.0 * DIM * self.params.viscosity));
+        }
+        dt
+    }
+
+    /// Advances one step; `Some` when the step made the run diverge.
+    pub fn step(&mut self) -> Option<Divergence> {
+        let dt = self.dt;
+        let g = self.gravity(self.t + dt);
+        let prm = &self.params;
+        let re_max = prm.radii.re_max();
+        let p = &mut self.particles;
+        let fluid = |kind: &[Kind], i: usize| kind[i] == Kind::Fluid;
+
+        // 1. Neighbours at r^k, needed by the viscous term, the collision
+        // model and (for all pressure particles) the S1 source's n^k.
+        let viscous = prm.viscosity > 0.0;
+        let s1 = prm.source == SourceKind::DivergenceDensity;
+        if viscous || prm.collision.enabled || s1 {
+            self.cells.build(&p.pos, re_max);
+            let kind = &p.kind;
+            self.nbr_old.build(&self.cells, &p.pos, re_max, |i| {
+                if s1 {
+                    kind[i].has_pressure()
+                } else {
+                    fluid(kind, i)
+                }
+            });
+        }
+        if s1 {
+            let geo = Geometry {
+                pos: &p.pos,
+                kind: &p.kind,
+                nbr: &self.nbr_old,
+            };
+            let kind = &p.kind;
+            self.n_old.resize(p.len(), 0.0);
+            operators::number_density::<K>(
+                geo,
+                prm.radii.n.re,
+                |i| kind[i].has_pressure(),
+                &mut self.n_old,
+            );
+        }
+        // 2. Predictor: u* = u + dt (g + nu lap u), r* = r + dt u*.
+        if viscous {
+            let geo = Geometry {
+                pos: &p.pos,
+                kind: &p.kind,
+                nbr: &self.nbr_old,
+            };
+            let kind = &p.kind;
+            operators::laplacian_vec::<K>(
+                geo,
+                &prm.radii.lap,
+                &p.vel,
+                |i| fluid(kind, i),
+                &mut self.acc,
+            );
+        }
+        let nu = prm.viscosity;
+        p.vel
+            .par_iter_mut()
+            .zip(p.pos.par_iter_mut())
+            .zip(p.kind.par_iter().zip(self.acc.par_iter()))
+            .for_each(|((u, r), (k, lap))| {
+                if *k == Kind::Fluid {
+                    let a = if viscous {
+                        [g[0] + nu * lap[0], g[1] + nu * lap[1]]
+                    } else {
+                        g
+                    };
+                    u[0] += dt * a[0];
+                    u[1] += dt * a[1];
+                    r[0] += dt * u[0];
+                    r[1] += dt * u[1];
+                }
+            });
+        // 3. Collision on (r*, u*).
+        let collisions = if prm.collision.enabled {
+            collide(p, &self.nbr_old, &prm.collision, prm.l0, dt)
+        } else {
+            0
+        };
+        // 4. Neighbours at r*.
+        self.cells.build(&p.pos, re_max);
+        let kind = &p.kind;
+        self.nbr
+            .build(&self.cells, &p.pos, re_max, |i| kind[i].has_pressure());
+        let geo = Geometry {
+            pos: &p.pos,
+            kind: &p.kind,
+            nbr: &self.nbr,
+        };
+        // 5. Number density n*.
+        operators::number_density::<K>(geo, prm.radii.n.re, |i| kind[i].has_pressure(), &mut p.n);
+        // 6. Free-surface flags (rule F1) and ignored walls.
+        set_flags(geo, &p.n, prm, &mut p.flag);
+        if s1 {
+            self.div.resize(p.len(), 0.0);
+            let (pos, vel) = (&p.pos, &p.vel);
+            self.div
+                .par_iter_mut()
+                .with_min_len(crate::par::MIN_LEN)
+                .enumerate()
+                .for_each(|(i, d)| {
+                    *d = if kind[i].has_pressure() {
+                        operators::divergence_at::<K>(geo, &prm.radii.lap, vel, i)
+                    } else {
+                        0.0
+                    };
+                });
+            let _ = pos;
+        }
+        // 7. PPE.
+        self.asm.assemble::<K>(
+            geo,
+            PpeInputs {
+                flag: &p.flag,
+                n: &p.n,
+                radii: &prm.radii,
+                rho: RHO,
+                dt,
+                compressibility: prm.compressibility,
+                relaxation: prm.relaxation,
+                divergence_source: if s1 {
+                    Some((&self.div, &self.n_old))
+                } else {
+                    None
+                },
+                dummy: prm.dummy,
+                p_prev: &p.pressure,
+                gravity: g,
+            },
+        );
+        let nu_count = self.asm.particle_of.len();
+        self.x.resize(nu_count, 0.0);
+        for (x, &i) in self.x.iter_mut().zip(&self.asm.particle_of) {
+            *x = p.pressure[i as usize];
+        }
+        let stats = self
+            .linear
+            .solve(&self.asm.matrix, &self.asm.rhs, &mut self.x);
+        // 8. Pressures and the clamp (C1).
+        p.pressure.iter_mut().for_each(|v| *v = 0.0);
+        let mut clamped = 0;
+        for (&x, &i) in self.x.iter().zip(&self.asm.particle_of) {
+            let v = if x < 0.0 && prm.negative == NegativePressure::Clamp {
+                clamped += 1;
+                0.0
+            } else {
+                x
+            };
+            p.pressure[i as usize] = v;
+        }
+        // 9. Correction: u' = -(dt/rho) grad P, u += u', r += dt u'.
+        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, &mut self.acc);
+        p.vel
+            .par_iter_mut()
+            .zip(p.pos.par_iter_mut())
+            .zip(p.kind.par_iter().zip(self.acc.par_iter()))
+            .for_each(|((u, r), (k, gp))| {
+                if *k == Kind::Fluid {
+                    let du = scale(*gp, -dt / RHO);
+                    u[0] += du[0];
+                    u[1] += du[1];
+                    r[0] += dt * du[0];
+                    r[1] += dt * du[1];
+                }
+            });
+        self.t += dt;
+        self.step += 1;
+        // 10. Diagnostics.
+        let mut checks = self.measure();
+        checks.ppe_converged = stats.converged;
+        checks.clamped = clamped;
+        checks.inner = nu_count;
+        checks.courant = checks.max_speed * dt / self.params.l0;
+        self.last = StepStats {
+            dt,
+            ppe_iterations: stats.iterations,
+            ppe_residual: stats.relative_residual,
+            ppe_converged: stats.converged,
+            ppe_unknowns: nu_count,
+            clamped,
+            surface: self
+                .particles
+                .flag
+                .iter()
+                .zip(&self.particles.kind)
+                .filter(|(f, k)| **f == Flag::Surface && **k == Kind::Fluid)
+                .count(),
+            collisions,
+            max_speed: checks.max_speed,
+            kinetic_energy: checks.kinetic_energy,
+            density_drift: checks.density_drift,
+        };
+        let verdict = self.guard.check(&checks, &self.limits, self.step, self.t);
+        self.dt = self.next_dt();
+        verdict
+    }
+
+    /// The per-step measurements of §6.5 (and the interior set of §6).
+    fn measure(&mut self) -> Checks {
+        let p = &self.particles;
+        let l0 = self.params.l0;
+        let (lo, hi) = self.domain.bounds();
+        let geo = Geometry {
+            pos: &p.pos,
+            kind: &p.kind,
+            nbr: &self.nbr,
+        };
+        let n0 = self.params.radii.n.n0;
+        let near = (1.5 * l0) * (1.5 * l0);
+        // Interior: Inner fluid with no Surface/Wall/Dummy within 1.5 l0.
+        self.interior.resize(p.len(), false);
+        self.interior
+            .par_iter_mut()
+            .with_min_len(crate::par::MIN_LEN)
+            .enumerate()
+            .for_each(|(i, int)| {
+                *int = p.kind[i] == Kind::Fluid
+                    && p.flag[i] == Flag::Inner
+                    && geo.nbr.of(i).iter().all(|&j| {
+                        let j = j as usize;
+                        norm2(sub(p.pos[j], p.pos[i])) >= near
+                            || (p.kind[j] == Kind::Fluid && p.flag[j] != Flag::Surface)
+                    });
+            });
+        let mut c = Checks {
+            min_phi: Real::MAX,
+            min_distance: Real::MAX,
+            ..Checks::default()
+        };
+        let (mut nsum, mut ncount) = (0.0, 0usize);
+        for i in 0..p.len() {
+            let (r, u) = (p.pos[i], p.vel[i]);
+            let finite =
+                r[0].is_finite() && r[1].is_finite() && u[0].is_finite() && u[1].is_finite();
+            if !(finite && p.pressure[i].is_finite()) {
+                c.non_finite = true;
+            }
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            c.fluid += 1;
+            let speed = norm(u);
+            c.max_speed = c.max_speed.max(speed);
+            c.kinetic_energy += 0.5 * RHO * l0 * l0 * speed * speed;
+            let phi = self.domain.phi(r);
+            c.min_phi = c.min_phi.min(phi);
+            if phi < 0.0 {
+                c.penetrating += 1;
+            }
+            if r[0] < lo[0] || r[1] < lo[1] || r[0] > hi[0] || r[1] > hi[1] {
+                c.lost += 1;
+            }
+            let dmin = geo
+                .nbr
+                .of(i)
+                .iter()
+                .map(|&j| norm2(sub(p.pos[j as usize], r)))
+                .fold(Real::MAX, Real::min)
+                .sqrt()
+                / l0;
+            c.min_distance = c.min_distance.min(dmin);
+            if dmin < 0.3 {
+                c.close_pairs += 1;
+            }
+            if self.interior[i] {
+                nsum += p.n[i] / n0;
+                ncount += 1;
+            }
+        }
+        c.density_drift = if ncount > 0 {
+            nsum / ncount as Real - 1.0
+        } else {
+            0.0
+        };
+        c
+    }
+
+    /// Neighbour list geometry at the current positions (valid after a step).
+    pub fn geometry(&self) -> Geometry<'_> {
+        Geometry {
+            pos: &self.particles.pos,
+            kind: &self.particles.kind,
+            nbr: &self.nbr,
+        }
+    }
+}
+
+/// Largest fluid speed.
+pub fn max_fluid_speed(p: &Particles) -> Real {
+    p.vel
+        .iter()
+        .zip(&p.kind)
+        .filter(|(_, k)| **k == Kind::Fluid)
+        .map(|(u, _)| norm(*u))
+        .fold(0.0, Real::max)
+}
+
+/// F1 surface detection on n* (MPS_METHOD.md §3.1), plus the rules that a
+/// particle with fewer than 2 neighbours is Surface and a wall with no fluid
+/// within re_lap is Ignored. Dummies are never tested.
+fn set_flags(geo: Geometry, n: &[Real], prm: &Params, flag: &mut [Flag]) {
+    let threshold = prm.beta * prm.radii.n.n0;
+    let (re_n2, re_l2) = (prm.radii.n.re.powi(2), prm.radii.lap.re.powi(2));
+    flag.par_iter_mut()
+        .with_min_len(crate::par::MIN_LEN)
+        .enumerate()
+        .for_each(|(i, f)| {
+            let k = geo.kind[i];
+            if !k.has_pressure() {
+                *f = Flag::Ignored;
+                return;
+            }
+            let pi = geo.pos[i];
+            let (mut count, mut fluid_near) = (0usize, false);
+            for &j in geo.nbr.of(i) {
+                let j = j as usize;
+                let r2 = norm2(sub(geo.pos[j], pi));
+                if r2 < re_n2 {
+                    count += 1;
+                }
+                if r2 < re_l2 && matches!(geo.kind[j], Kind::Fluid | Kind::Inflow) {
+                    fluid_near = true;
+                }
+            }
+            *f = if k == Kind::Wall && !fluid_near {
+                Flag::Ignored
+            } else if n[i] < threshold || count < 2 {
+                Flag::Surface
+            } else {
+                Flag::Inner
+            };
+        });
+}
+
+/// <grad P>_i for every fluid particle with the pair factor of `G`; dummy
+/// neighbours carry P_j = P_i + rho g·r_ij under D1 and are skipped under D0.
+/// P̂_i (G1) is the minimum over the F/W/I neighbours within re_grad.
+fn pressure_gradient<K: Kernel, G: GradientForm>(
+    geo: Geometry,
+    pressure: &[Real],
+    prm: &Params,
+    g: Vec2,
+    out: &mut [Vec2],
+) {
+    let rv = &prm.radii.grad;
+    let re2 = rv.re * rv.re;
+    let with_dummy = prm.dummy == DummyPressure::Hydrostatic;
+    let c0 = DIM / rv.n0;
+    out.par_iter_mut()
+        .with_min_len(crate::par::MIN_LEN)
+        .enumerate()
+        .for_each(|(i, o)| {
+            *o = [0.0, 0.0];
+            if geo.kind[i] != Kind::Fluid {
+                return;
+            }
+            let pi = geo.pos[i];
+            let p_i = pressure[i];
+            let mut p_hat = p_i;
+            if G::USES_MIN {
+                for &j in geo.nbr.of(i) {
+                    let j = j as usize;
+                    if geo.kind[j] != Kind::Dummy && norm2(sub(geo.pos[j], pi)) < re2 {
+                        p_hat = p_hat.min(pressure[j]);
+                    }
+                }
+            }
+            let mut s = [0.0, 0.0];
+            for &j in geo.nbr.of(i) {
+                let j = j as usize;
+                let r = sub(geo.pos[j], pi);
+                let r2 = norm2(r);
+                if r2 >= re2 || r2 == 0.0 {
+                    continue;
+                }
+                let p_j = if geo.kind[j] == Kind::Dummy {
+                    if !with_dummy {
+                        continue;
+                    }
+                    // Hydrostatic extrapolation, never suction: above the free
+                    // surface the extrapolated value would be negative and pull
+                    // fluid up the wall.
+                    (p_i + RHO * dot(g, r)).max(0.0)
+                } else {
+                    pressure[j]
+                };
+                let c = G::pair(p_i, p_j, p_hat) * K::w(r2.sqrt(), rv.re) / r2;
+                s[0] += c * r[0];
+                s[1] += c * r[1];
+            }
+            *o = [c0 * s[0], c0 * s[1]];
+        });
+}
+
+/// Collision model of §2.3 on the predicted state, pairs in a fixed order
+/// (i ascending, j > i for fluid pairs); walls have infinite mass. Positions
+/// follow the velocity change, r* += dt du. Returns the number of impulses.
+fn collide(p: &mut Particles, nbr: &NeighborList, c: &Collision, l0: Real, dt: Real) -> usize {
+    let lim2 = (c.distance * l0).powi(2);
+    let mut count = 0;
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        for &j in nbr.of(i) {
+            let j = j as usize;
+            let fluid_j = p.kind[j] == Kind::Fluid;
+            if fluid_j && j < i {
+                continue;
+            }
+            let r = sub(p.pos[j], p.pos[i]);
+            let r2 = norm2(r);
+            if r2 >= lim2 || r2 == 0.0 {
+                continue;
+            }
+            let e = scale(r, 1.0 / r2.sqrt());
+            let vn = dot(sub(p.vel[j], p.vel[i]), e);
+            if vn >= 0.0 {
+                continue;
+            }
+            count += 1;
+            let mu_j = if fluid_j { 0.5 } else { 1.0 };
+            let di = scale(e, (1.0 + c.restitution) * mu_j * vn);
+            p.vel[i] = [p.vel[i][0] + di[0], p.vel[i][1] + di[1]];
+            p.pos[i] = [p.pos[i][0] + dt * di[0], p.pos[i][1] + dt * di[1]];
+            if fluid_j {
+                let dj = scale(e, -(1.0 + c.restitution) * 0.5 * vn);
+                p.vel[j] = [p.vel[j][0] + dj[0], p.vel[j][1] + dj[1]];
+                p.pos[j] = [p.pos[j][0] + dt * dj[0], p.pos[j][1] + dt * dj[1]];
+            }
+        }
+    }
+    count
+}

@@ -1,0 +1,125 @@
+//! Configuration: defaults, `--set` overrides, and the bad-input fixtures of
+//! `tests/fixtures/bad/`, each with the error text it must produce
+//! (`# expect:` line) when read as a scene or a variant (`# as:` line).
+
+use std::path::{Path, PathBuf};
+
+use mpsbench::config::{ConfigError, RunConfig, Variant};
+use mpsbench::scenes::SceneConfig;
+
+const TANK: &str = "benchmarks/tank.toml";
+
+fn directive(text: &str, key: &str) -> String {
+    text.lines()
+        .find_map(|l| l.strip_prefix(&format!("# {key}: ")))
+        .unwrap_or_else(|| panic!("fixture lacks `# {key}:`"))
+        .trim()
+        .to_string()
+}
+
+#[test]
+fn every_bad_fixture_gives_its_error() {
+    let dir = Path::new("tests/fixtures/bad");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 10, "fixtures missing");
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let expect = directive(&text, "expect");
+        let err = match directive(&text, "as").as_str() {
+            "scene" => RunConfig::load(&f, None, &[]),
+            _ => RunConfig::load(Path::new(TANK), Some(&f), &[]),
+        }
+        .expect_err(&format!("{} must be refused", f.display()))
+        .to_string();
+        assert!(
+            err.contains(&expect),
+            "{}: error\n  {err}\nlacks\n  {expect}",
+            f.display()
+        );
+        assert!(
+            err.contains(&f.display().to_string()),
+            "{}: error does not name the file: {err}",
+            f.display()
+        );
+    }
+}
+
+#[test]
+fn missing_file_is_named() {
+    let err = RunConfig::load(Path::new("no/such/scene.toml"), None, &[]).unwrap_err();
+    assert!(matches!(err, ConfigError::Read { .. }));
+    assert!(err.to_string().contains("no/such/scene.toml"));
+}
+
+#[test]
+fn shipped_default_variant_equals_builtin_defaults() {
+    let cfg = RunConfig::load(
+        Path::new(TANK),
+        Some(Path::new("variants/default.toml")),
+        &[],
+    )
+    .unwrap();
+    assert_eq!(cfg.variant, Variant::default());
+}
+
+#[test]
+fn shipped_variants_and_scene_parse() {
+    for v in std::fs::read_dir("variants").unwrap() {
+        let p = v.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            RunConfig::load(Path::new(TANK), Some(&p), &[]).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+}
+
+#[test]
+fn set_overrides_scene_and_variant_keys() {
+    let sets: Vec<String> = [
+        "t_end=1.0",
+        "kernel=wendland",
+        "h_over_l0=20",
+        "collision.enabled=false",
+        "dt=0.0005",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let cfg = RunConfig::load(Path::new(TANK), None, &sets).unwrap();
+    let SceneConfig::Tank(t) = &cfg.scene;
+    assert_eq!(t.t_end, 1.0);
+    assert_eq!(t.h_over_l0, 20.0);
+    assert_eq!(mpsbench::config::enum_name(&cfg.variant.kernel), "wendland");
+    assert!(!cfg.variant.collision.enabled);
+    assert_eq!(cfg.variant.dt, Some(0.0005));
+}
+
+#[test]
+fn set_refuses_unknown_keys_and_bad_values() {
+    let load = |s: &str| {
+        RunConfig::load(Path::new(TANK), None, &[s.to_string()])
+            .unwrap_err()
+            .to_string()
+    };
+    let e = load("t_edn=1");
+    assert!(
+        e.contains("unknown key `t_edn`") && e.contains("t_end"),
+        "{e}"
+    );
+    let e = load("kernel=gauss");
+    assert!(
+        e.contains("--set kernel=gauss") && e.contains("`wendland`"),
+        "{e}"
+    );
+    let e = load("beta=2");
+    assert!(
+        e.contains("key `beta` = 2") && e.contains("with --set overrides"),
+        "{e}"
+    );
+    let e = load("noequals");
+    assert!(e.contains("expected key=value"), "{e}");
+}

@@ -1,0 +1,162 @@
+//! Kernel reference values and operator exactness on an interior lattice
+//! particle (MPS_METHOD.md §1.4 unit tests (i)-(iii)). These fail if a kernel,
+//! n0 or lambda is wrong.
+
+use mpsbench::kernel::{CubicSpline, Kernel, RefValues, Standard, Wendland};
+use mpsbench::math::Vec2;
+use mpsbench::neighbors::{CellList, NeighborList};
+use mpsbench::operators::{self, Geometry, MinPressure, Toyoda};
+use mpsbench::particles::Kind;
+
+/// Wendland with the seed's printed constant 7/(pi re^2); the table in §1.4
+/// lists n0 with it, while the code uses C = 1 (the constant cancels).
+fn wendland_const(re: f64) -> f64 {
+    7.0 / (std::f64::consts::PI * re * re)
+}
+
+/// Cubic spline with sigma = 10/(7 pi h^2), h = re/2.
+fn spline_const(re: f64) -> f64 {
+    let h = re / 2.0;
+    10.0 / (7.0 * std::f64::consts::PI * h * h)
+}
+
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * b.abs().max(1e-300)
+}
+
+/// The table of MPS_METHOD.md §1.4 (l0 = 1), to the 6-7 digits it prints.
+#[test]
+fn reference_values_match_the_table() {
+    let table: [(&str, f64, usize, f64, f64); 9] = [
+        ("std", 2.1, 12, 6.539697, 1.388351),
+        ("std", 3.1, 28, 18.976417, 2.448472),
+        ("std", 4.0, 44, 35.609223, 3.707100),
+        ("wen", 2.1, 12, 0.526902, 1.161418),
+        ("wen", 3.1, 28, 0.772795, 1.728198),
+        ("wen", 4.0, 44, 0.861945, 2.576841),
+        ("spl", 2.1, 12, 0.589316, 1.196809),
+        ("spl", 3.1, 28, 0.814143, 1.879048),
+        ("spl", 4.0, 44, 0.886276, 2.855163),
+    ];
+    for (k, re, count, n0, lambda) in table {
+        let (rv, c) = match k {
+            "std" => (RefValues::compute::<Standard>(re, 1.0), 1.0),
+            "wen" => (RefValues::compute::<Wendland>(re, 1.0), wendland_const(re)),
+            _ => (RefValues::compute::<CubicSpline>(re, 1.0), spline_const(re)),
+        };
+        assert_eq!(rv.count, count, "{k} re={re}: neighbour count");
+        // The table prints 6 decimals: rounding allows 5e-7 absolute.
+        assert!(
+            (rv.n0 * c - n0).abs() <= 5e-7,
+            "{k} re={re}: n0 {} vs {n0}",
+            rv.n0 * c
+        );
+        assert!(
+            (rv.lambda - lambda).abs() <= 5e-7,
+            "{k} re={re}: lambda {} vs {lambda}",
+            rv.lambda
+        );
+    }
+}
+
+#[test]
+fn lambda_scales_with_l0_squared() {
+    let a = RefValues::compute::<Standard>(3.1, 1.0);
+    let b = RefValues::compute::<Standard>(3.1, 0.01);
+    assert!(close(b.lambda, a.lambda * 1e-4, 1e-12));
+    assert!(close(b.n0, a.n0, 1e-12));
+    assert!(close(b.re, 0.031, 1e-12));
+}
+
+/// A square lattice of (2m+1)^2 particles of spacing l0 centred on the origin,
+/// particle 0 at the centre.
+fn lattice(m: i64, l0: f64) -> Vec<Vec2> {
+    let mut pos = vec![[0.0, 0.0]];
+    for j in -m..=m {
+        for i in -m..=m {
+            if (i, j) != (0, 0) {
+                pos.push([i as f64 * l0, j as f64 * l0]);
+            }
+        }
+    }
+    pos
+}
+
+fn check_kernel<K: Kernel>() {
+    let l0 = 0.01;
+    for re in [2.1, 3.1, 4.0] {
+        let pos = lattice(6, l0);
+        let kind = vec![Kind::Fluid; pos.len()];
+        let mut cells = CellList::default();
+        cells.build(&pos, re * l0);
+        let mut nbr = NeighborList::default();
+        nbr.build(&cells, &pos, re * l0, |i| i == 0);
+        let g = Geometry {
+            pos: &pos,
+            kind: &kind,
+            nbr: &nbr,
+        };
+        let rv = RefValues::compute::<K>(re, l0);
+        // Laplacian of |r|^2 is 2d = 4.
+        let r2: Vec<f64> = pos.iter().map(|p| p[0] * p[0] + p[1] * p[1]).collect();
+        let lap = operators::laplacian_at::<K>(g, &rv, &r2, 0);
+        assert!(
+            (lap - 4.0).abs() < 1e-9,
+            "{} re={re}: lap |r|^2 = {lap}",
+            K::NAME
+        );
+        // Gradient of a x + b y is (a, b), in both gradient forms (Toyoda is
+        // consistent on a full symmetric lattice because sum r w / r^2 = 0).
+        let (a, b, c) = (3.0, -2.0, 7.0);
+        let phi: Vec<f64> = pos.iter().map(|p| a * p[0] + b * p[1] + c).collect();
+        let gm = operators::gradient_at::<K, MinPressure>(g, &rv, &phi, 0);
+        assert!(
+            (gm[0] - a).abs() < 1e-9 && (gm[1] - b).abs() < 1e-9,
+            "{} re={re}: G1 {gm:?}",
+            K::NAME
+        );
+        let gt = operators::gradient_at::<K, Toyoda>(g, &rv, &phi, 0);
+        assert!(
+            (gt[0] - a).abs() < 1e-9 && (gt[1] - b).abs() < 1e-9,
+            "{} re={re}: G2 {gt:?}",
+            K::NAME
+        );
+        // Divergence of u = (x, y) is d = 2, of a rotation it is 0.
+        let u: Vec<Vec2> = pos.to_vec();
+        let div = operators::divergence_at::<K>(g, &rv, &u, 0);
+        assert!((div - 2.0).abs() < 1e-9, "{} re={re}: div {div}", K::NAME);
+        let rot: Vec<Vec2> = pos.iter().map(|p| [-p[1], p[0]]).collect();
+        assert!(operators::divergence_at::<K>(g, &rv, &rot, 0).abs() < 1e-9);
+        // A wrong lambda (the integral one) must break the Laplacian test.
+        let wrong = RefValues {
+            lambda: rv.lambda * 0.7,
+            ..rv
+        };
+        assert!((operators::laplacian_at::<K>(g, &wrong, &r2, 0) - 4.0).abs() > 0.5);
+    }
+}
+
+#[test]
+fn standard_kernel_operators_are_exact() {
+    check_kernel::<Standard>();
+}
+
+#[test]
+fn wendland_kernel_operators_are_exact() {
+    check_kernel::<Wendland>();
+}
+
+#[test]
+fn spline_kernel_operators_are_exact() {
+    check_kernel::<CubicSpline>();
+}
+
+#[test]
+fn kernels_vanish_at_the_support_radius() {
+    for re in [2.1, 3.1] {
+        assert_eq!(Standard::w(re, re), 0.0);
+        assert_eq!(Wendland::w(re, re), 0.0);
+        assert_eq!(CubicSpline::w(re, re), 0.0);
+        assert!(Wendland::w(0.999 * re, re) > 0.0 && CubicSpline::w(0.999 * re, re) > 0.0);
+    }
+}
