@@ -91,6 +91,18 @@ pub enum SourceKind {
     DivergenceDensity,
 }
 
+/// Free-surface rule (MPS_METHOD.md §3.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SurfaceRule {
+    /// F1: Surface if n* < beta n0.
+    Density,
+    /// F3: Surface if n* < beta n0 and the neighbour centroid is off by more
+    /// than `surface_theta` l0 (the nearly-symmetric-arrangement idea; rescues
+    /// the second row when re_n = 3.1).
+    DensityCentroid,
+}
+
 /// Dummy-particle pressure (MPS_METHOD.md §3.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -140,13 +152,16 @@ pub struct Variant {
     pub name: String,
     pub kernel: KernelKind,
     pub gradient: GradientKind,
-    /// re_n, re_grad, re_lap in units of l0 (MPS_METHOD.md §1.2 DEFAULT 2.1/2.1/3.1).
+    /// re_n, re_grad, re_lap in units of l0 (MPS_METHOD.md §1.2; our default 3.1/3.1/3.1).
     /// re_lap also serves the viscosity.
     pub re_n: f64,
     pub re_grad: f64,
     pub re_lap: f64,
     /// beta: free-surface threshold, Surface if n* < beta n0 (seed Eq. 18, rule F1).
     pub beta: f64,
+    pub surface: SurfaceRule,
+    /// theta_c of rule F3: the centroid threshold NPCD in units of l0.
+    pub surface_theta: f64,
     pub wall: WallKind,
     pub dummy_pressure: DummyPressure,
     pub solver: SolverKind,
@@ -177,17 +192,24 @@ impl Default for Variant {
             name: "default".into(),
             kernel: KernelKind::Standard,
             gradient: GradientKind::MinPressure,
-            re_n: 2.1,
-            re_grad: 2.1,
+            // MPS_METHOD.md §1.2 proposes 2.1/2.1/3.1; measured on the 5 s
+            // tank (H/l0 = 40) that choice let kinetic energy grow from the
+            // free-surface corners, while 3.1/3.1/3.1 stayed stable (README).
+            re_n: 3.1,
+            re_grad: 3.1,
             re_lap: 3.1,
             beta: 0.97,
+            surface: SurfaceRule::Density,
+            surface_theta: 0.2,
             wall: WallKind::Staircase,
             dummy_pressure: DummyPressure::Hydrostatic,
             solver: SolverKind::Iccg,
             tolerance: 1e-8,
             max_iterations: None,
             source: SourceKind::Density,
-            source_relaxation: 1.0,
+            // gamma_s = 0.2 as in MPS-Basic [SRC]; the unrelaxed S0 (1.0)
+            // diverged on the tank within 0.3 s (README, "Defaults").
+            source_relaxation: 0.2,
             compressibility: 1e-9,
             negative_pressure: NegativePressure::Clamp,
             viscosity: 1e-6,
@@ -213,6 +235,13 @@ impl Variant {
         };
         if !(self.beta > 0.0 && self.beta < 1.0) {
             return Err(bad("beta", self.beta.to_string(), "allowed: 0 < beta < 1"));
+        }
+        if !(self.surface_theta > 0.0 && self.surface_theta < 1.0) {
+            return Err(bad(
+                "surface_theta",
+                self.surface_theta.to_string(),
+                "allowed: 0 < surface_theta < 1 (in units of l0)",
+            ));
         }
         for (key, re) in [
             ("re_n", self.re_n),

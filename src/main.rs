@@ -47,6 +47,19 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Print a markdown table of metrics from result folders written by `run`.
+    Table {
+        /// Result folders (each holding a metrics.json).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Comma-separated metric keys, the columns of the table.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "kernel,gradient,diverged,pressure_l2_rel,pressure_l2_rel_surface_half_l0,pressure_linf_rel,pressure_noise_rel,max_speed,surface_drift_rel,steps,ppe_iterations_mean,wall_seconds"
+        )]
+        keys: Vec<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -62,6 +75,16 @@ fn main() -> ExitCode {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Table { dirs, keys } => match output::markdown_table(&dirs, &keys) {
+            Ok(t) => {
+                print!("{t}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
                 ExitCode::from(2)
             }
         },

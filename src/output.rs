@@ -118,3 +118,44 @@ fn write_files(dir: &Path, cfg: &RunConfig, out: &RunOutput) -> Result<(), Outpu
     }
     Ok(())
 }
+
+/// Reads `metrics.json` of each result folder.
+pub fn read_metrics(dir: &Path) -> Result<serde_json::Map<String, serde_json::Value>, OutputError> {
+    let p = dir.join("metrics.json");
+    let text = fs::read_to_string(&p).map_err(io(&p))?;
+    serde_json::from_str(&text).map_err(|e| OutputError::Format {
+        path: p.clone(),
+        message: e.to_string(),
+    })
+}
+
+/// A markdown table with one row per result folder and one column per key
+/// (numbers to 4 significant digits; missing values as "-").
+pub fn markdown_table(dirs: &[PathBuf], keys: &[String]) -> Result<String, OutputError> {
+    let mut s = format!(
+        "| run | {} |\n|---|{}\n",
+        keys.join(" | "),
+        "---|".repeat(keys.len())
+    );
+    for d in dirs {
+        let m = read_metrics(d)?;
+        let name = d
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let cells: Vec<String> = keys
+            .iter()
+            .map(|k| match m.get(k) {
+                Some(serde_json::Value::Number(n)) => match n.as_f64() {
+                    Some(v) if n.is_f64() => format!("{v:.4}"),
+                    _ => n.to_string(),
+                },
+                Some(serde_json::Value::Null) | None => "-".into(),
+                Some(serde_json::Value::String(v)) => v.clone(),
+                Some(v) => v.to_string(),
+            })
+            .collect();
+        s.push_str(&format!("| {name} | {} |\n", cells.join(" | ")));
+    }
+    Ok(s)
+}

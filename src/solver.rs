@@ -11,7 +11,9 @@
 use std::marker::PhantomData;
 
 use crate::boundary::Domain;
-use crate::config::{Collision, DummyPressure, NegativePressure, SolverKind, SourceKind, Variant};
+use crate::config::{
+    Collision, DummyPressure, NegativePressure, SolverKind, SourceKind, SurfaceRule, Variant,
+};
 use crate::diagnostics::{Checks, Divergence, Guard, Limits};
 use crate::kernel::{Kernel, Radii};
 use crate::math::{dot, norm, norm2, scale, sub, Real, Vec2, G};
@@ -32,6 +34,8 @@ pub struct Params {
     pub radii: Radii,
     /// beta of rule F1 (seed Eq. 18).
     pub beta: Real,
+    pub surface: SurfaceRule,
+    pub surface_theta: Real,
     /// nu (m^2/s).
     pub viscosity: Real,
     pub cfl: Real,
@@ -58,6 +62,8 @@ impl Params {
             l0,
             radii: Radii::compute::<K>(v.re_n, v.re_grad, v.re_lap, l0),
             beta: v.beta,
+            surface: v.surface,
+            surface_theta: v.surface_theta,
             viscosity: v.viscosity,
             cfl: v.cfl,
             fixed_dt: v.dt,
@@ -268,7 +274,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         // 5. Number density n*.
         operators::number_density::<K>(geo, prm.radii.n.re, |i| kind[i].has_pressure(), &mut p.n);
         // 6. Free-surface flags (rule F1) and ignored walls.
-        set_flags(geo, &p.n, prm, &mut p.flag);
+        set_flags::<K>(geo, &p.n, prm, &mut p.flag);
         if s1 {
             self.div.resize(p.len(), 0.0);
             let (pos, vel) = (&p.pos, &p.vel);
@@ -473,11 +479,14 @@ pub fn max_fluid_speed(p: &Particles) -> Real {
         .fold(0.0, Real::max)
 }
 
-/// F1 surface detection on n* (MPS_METHOD.md §3.1), plus the rules that a
-/// particle with fewer than 2 neighbours is Surface and a wall with no fluid
-/// within re_lap is Ignored. Dummies are never tested.
-fn set_flags(geo: Geometry, n: &[Real], prm: &Params, flag: &mut [Flag]) {
+/// Surface detection on n* (MPS_METHOD.md §3.1, rule F1 or F3), plus the
+/// rules that a particle with fewer than 2 neighbours is Surface and a wall
+/// with no fluid within re_lap is Ignored. Dummies are never tested.
+fn set_flags<K: Kernel>(geo: Geometry, n: &[Real], prm: &Params, flag: &mut [Flag]) {
     let threshold = prm.beta * prm.radii.n.n0;
+    let re_n = prm.radii.n.re;
+    let centroid = prm.surface == SurfaceRule::DensityCentroid;
+    let theta = prm.surface_theta * prm.l0;
     let (re_n2, re_l2) = (prm.radii.n.re.powi(2), prm.radii.lap.re.powi(2));
     flag.par_iter_mut()
         .with_min_len(crate::par::MIN_LEN)
@@ -490,11 +499,19 @@ fn set_flags(geo: Geometry, n: &[Real], prm: &Params, flag: &mut [Flag]) {
             }
             let pi = geo.pos[i];
             let (mut count, mut fluid_near) = (0usize, false);
+            let (mut moment, mut wsum) = ([0.0, 0.0], 0.0);
             for &j in geo.nbr.of(i) {
                 let j = j as usize;
-                let r2 = norm2(sub(geo.pos[j], pi));
+                let r = sub(geo.pos[j], pi);
+                let r2 = norm2(r);
                 if r2 < re_n2 {
                     count += 1;
+                    if centroid {
+                        let w = K::w(r2.sqrt(), re_n);
+                        moment[0] += r[0] * w;
+                        moment[1] += r[1] * w;
+                        wsum += w;
+                    }
                 }
                 if r2 < re_l2 && matches!(geo.kind[j], Kind::Fluid | Kind::Inflow) {
                     fluid_near = true;
@@ -502,7 +519,10 @@ fn set_flags(geo: Geometry, n: &[Real], prm: &Params, flag: &mut [Flag]) {
             }
             *f = if k == Kind::Wall && !fluid_near {
                 Flag::Ignored
-            } else if n[i] < threshold || count < 2 {
+            } else if count < 2 {
+                Flag::Surface
+            } else if n[i] < threshold && (!centroid || norm(moment) > theta * wsum) {
+                // F3: NPCD = |sum r_ij w| / (l0 sum w) > theta_c.
                 Flag::Surface
             } else {
                 Flag::Inner
@@ -609,4 +629,51 @@ fn collide(p: &mut Particles, nbr: &NeighborList, c: &Collision, l0: Real, dt: R
         }
     }
     count
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::Standard;
+
+    /// A flat, static free surface on a square lattice (MPS_METHOD.md §1.2
+    /// table): with re_n = 3.1 and beta = 0.97, F1 flags the top two rows
+    /// (n/n0 = 0.641, 0.918) and F3 with theta_c = 0.2 only the top one
+    /// (NPCD = 0.69 and 0.18).
+    #[test]
+    fn f1_flags_two_rows_and_f3_one_at_re_3_1() {
+        let l0 = 1.0;
+        let mut p = Particles::default();
+        for j in 0..12 {
+            for i in 0..30 {
+                p.push([i as Real, j as Real], Kind::Fluid);
+            }
+        }
+        let v = Variant::default();
+        let mut prm = Params::new::<Standard>(&v, l0, 0.0, 1.0);
+        let mut cells = CellList::default();
+        cells.build(&p.pos, prm.radii.re_max());
+        let mut nbr = NeighborList::default();
+        nbr.build(&cells, &p.pos, prm.radii.re_max(), |_| true);
+        let geo = Geometry {
+            pos: &p.pos,
+            kind: &p.kind,
+            nbr: &nbr,
+        };
+        let mut n = vec![0.0; p.len()];
+        operators::number_density::<Standard>(geo, prm.radii.n.re, |_| true, &mut n);
+        let rows_flagged = |prm: &Params| {
+            let mut flag = vec![Flag::Inner; p.len()];
+            set_flags::<Standard>(geo, &n, prm, &mut flag);
+            // Depths of the flagged rows in the middle column, upper half (the
+            // block is free at the bottom and the sides too).
+            (6..12)
+                .filter(|j| flag[j * 30 + 15] == Flag::Surface)
+                .map(|j| 11 - j)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(rows_flagged(&prm), vec![1, 0]);
+        prm.surface = SurfaceRule::DensityCentroid;
+        assert_eq!(rows_flagged(&prm), vec![0]);
+    }
 }

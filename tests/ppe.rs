@@ -1,70 +1,12 @@
 //! PPE solvers: PCG (Jacobi, IC(0)) agrees with faer's sparse Cholesky on a
 //! matrix assembled from a real MPS particle configuration.
 
-use mpsbench::config::{DummyPressure, SolverKind};
-use mpsbench::kernel::{Radii, Standard};
-use mpsbench::neighbors::{CellList, NeighborList};
-use mpsbench::operators::{self, Geometry};
-use mpsbench::particles::{Flag, Kind};
-use mpsbench::ppe::{Assembly, LinearSolver, PpeInputs};
-use mpsbench::scenes::tank::{build, TankConfig};
+use mpsbench::config::SolverKind;
+use mpsbench::ppe::{Assembly, LinearSolver};
+use mpsbench::scenes::tank::example_ppe;
 
-/// A perturbed tank at H/l0 = 16 with its PPE assembled as the solver does.
 fn assembled() -> Assembly {
-    let c = TankConfig {
-        h_over_l0: 16.0,
-        width: 0.4,
-        ..TankConfig::default()
-    };
-    let l0 = c.l0();
-    let mut p = build(&c, 3);
-    // Deterministic jiggle of the fluid so n* differs from n0 (a real source).
-    for i in 0..p.len() {
-        if p.kind[i] == Kind::Fluid {
-            let s = (i as f64 * 12.9898).sin() * 43758.5453;
-            p.pos[i][0] += 0.05 * l0 * (s - s.floor() - 0.5);
-            p.pos[i][1] += 0.05 * l0 * ((s * 7.0).fract() - 0.5);
-        }
-    }
-    let radii = Radii::compute::<Standard>(2.1, 2.1, 3.1, l0);
-    let mut cells = CellList::default();
-    cells.build(&p.pos, radii.re_max());
-    let mut nbr = NeighborList::default();
-    nbr.build(&cells, &p.pos, radii.re_max(), |i| p.kind[i].has_pressure());
-    let geo = Geometry {
-        pos: &p.pos,
-        kind: &p.kind,
-        nbr: &nbr,
-    };
-    let mut n = vec![0.0; p.len()];
-    operators::number_density::<Standard>(geo, radii.n.re, |i| p.kind[i].has_pressure(), &mut n);
-    let flag: Vec<Flag> = (0..p.len())
-        .map(|i| {
-            if n[i] < 0.97 * radii.n.n0 {
-                Flag::Surface
-            } else {
-                Flag::Inner
-            }
-        })
-        .collect();
-    let mut asm = Assembly::default();
-    asm.assemble::<Standard>(
-        geo,
-        PpeInputs {
-            flag: &flag,
-            n: &n,
-            radii: &radii,
-            rho: 1000.0,
-            dt: 1e-3,
-            compressibility: 1e-9,
-            relaxation: 1.0,
-            divergence_source: None,
-            dummy: DummyPressure::Hydrostatic,
-            p_prev: &p.pressure,
-            gravity: [0.0, -9.81],
-        },
-    );
-    asm
+    example_ppe(16.0)
 }
 
 #[test]

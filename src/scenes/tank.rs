@@ -7,12 +7,17 @@ use serde_json::{json, Map, Value};
 
 use crate::boundary::{dummy_layers, staircase, Domain};
 use crate::config::ConfigError;
+use crate::config::DummyPressure;
 use crate::diagnostics::Limits;
 use crate::kernel::Kernel;
+use crate::kernel::{Radii, Standard};
 use crate::math::{norm2, sub, Real, Vec2, G};
+use crate::neighbors::{CellList, NeighborList};
 use crate::operators::GradientForm;
+use crate::operators::{self, Geometry};
 use crate::particles::{Flag, Kind, Particles};
 use crate::plot::{self, Scatter};
+use crate::ppe::{Assembly, PpeInputs};
 use crate::run::{drive, RunContext, RunOutput};
 use crate::solver::{Params, Solver, RHO};
 
@@ -451,4 +456,63 @@ fn pressure_figure<K: Kernel, Gr: GradientForm>(
         ],
         Some(("analytic rho g (y_s - y)", &line)),
     )
+}
+
+/// A PPE assembled as the solver does it, on a still tank of the default
+/// size at resolution `h_over_l0` whose fluid is displaced by a deterministic
+/// pseudo-random 5 % of l0 (so the density source is not zero). For tests of
+/// the linear solvers and for the benches; `Standard` kernel, radii 2.1/2.1/3.1.
+pub fn example_ppe(h_over_l0: f64) -> Assembly {
+    let c = TankConfig {
+        h_over_l0,
+        ..TankConfig::default()
+    };
+    let l0 = c.l0();
+    let mut p = build(&c, 3);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            let s = (i as f64 * 12.9898).sin() * 43758.5453;
+            p.pos[i][0] += 0.05 * l0 * (s - s.floor() - 0.5);
+            p.pos[i][1] += 0.05 * l0 * ((s * 7.0).fract() - 0.5);
+        }
+    }
+    let radii = Radii::compute::<Standard>(2.1, 2.1, 3.1, l0);
+    let mut cells = CellList::default();
+    cells.build(&p.pos, radii.re_max());
+    let mut nbr = NeighborList::default();
+    nbr.build(&cells, &p.pos, radii.re_max(), |i| p.kind[i].has_pressure());
+    let geo = Geometry {
+        pos: &p.pos,
+        kind: &p.kind,
+        nbr: &nbr,
+    };
+    let mut n = vec![0.0; p.len()];
+    operators::number_density::<Standard>(geo, radii.n.re, |i| p.kind[i].has_pressure(), &mut n);
+    let flag: Vec<Flag> = (0..p.len())
+        .map(|i| {
+            if n[i] < 0.97 * radii.n.n0 {
+                Flag::Surface
+            } else {
+                Flag::Inner
+            }
+        })
+        .collect();
+    let mut asm = Assembly::default();
+    asm.assemble::<Standard>(
+        geo,
+        PpeInputs {
+            flag: &flag,
+            n: &n,
+            radii: &radii,
+            rho: RHO,
+            dt: 1e-3,
+            compressibility: 1e-9,
+            relaxation: 1.0,
+            divergence_source: None,
+            dummy: DummyPressure::Hydrostatic,
+            p_prev: &p.pressure,
+            gravity: [0.0, -G],
+        },
+    );
+    asm
 }

@@ -1,0 +1,131 @@
+//! The `mpsbench` binary as a user runs it.
+
+use std::path::Path;
+use std::process::Command;
+
+fn mpsbench() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mpsbench"))
+}
+
+#[test]
+fn run_writes_all_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tank");
+    let st = mpsbench()
+        .args([
+            "run",
+            "benchmarks/tank.toml",
+            "--variant",
+            "variants/default.toml",
+        ])
+        .args(["--set", "h_over_l0=10", "--set", "t_end=0.3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&st.stdout);
+    assert!(stdout.contains("pressure_l2_rel"), "{stdout}");
+    for f in [
+        "resolved.toml",
+        "metrics.json",
+        "timeseries.csv",
+        "pressure_vs_depth.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    for k in [
+        "scene",
+        "variant",
+        "particles",
+        "steps",
+        "t_end",
+        "wall_seconds",
+        "particle_steps_per_second",
+        "ppe_iterations_mean",
+        "diverged",
+        "diverged_reason",
+        "pressure_l2_rel",
+        "pressure_linf_rel",
+        "pressure_noise_rel",
+        "max_speed",
+        "surface_drift_rel",
+    ] {
+        assert!(m.get(k).is_some(), "metrics.json lacks {k}");
+    }
+    let resolved = std::fs::read_to_string(out.join("resolved.toml")).unwrap();
+    assert!(resolved.contains("h_over_l0 = 10"), "{resolved}");
+    let svg = std::fs::read_to_string(out.join("pressure_vs_depth.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("circle"));
+    // No temporary folder is left beside the result.
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}
+
+#[test]
+fn bad_input_fails_cleanly_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    for args in [
+        vec!["run", "benchmarks/tank.toml", "--set", "beta=1.5"],
+        vec!["run", "tests/fixtures/bad/scene_unknown_key.toml"],
+        vec!["run", "no_such_file.toml"],
+        vec![
+            "run",
+            "benchmarks/tank.toml",
+            "--variant",
+            "tests/fixtures/bad/variant_unknown_kernel.toml",
+        ],
+    ] {
+        let st = mpsbench()
+            .args(&args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(!st.status.success(), "{args:?} must fail");
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote {out:?}");
+    }
+    assert!(!Path::new(&out).exists());
+}
+
+#[test]
+fn refuses_to_replace_a_folder_that_is_not_a_result() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("precious.txt"), "data").unwrap();
+    let st = mpsbench()
+        .args([
+            "run",
+            "benchmarks/tank.toml",
+            "--set",
+            "h_over_l0=10",
+            "--set",
+            "t_end=0.2",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(!st.status.success());
+    assert!(dir.path().join("precious.txt").exists());
+}
+
+#[test]
+fn help_explains_every_option() {
+    let st = mpsbench().args(["run", "--help"]).output().unwrap();
+    let h = String::from_utf8_lossy(&st.stdout);
+    for opt in ["--variant", "--set", "--out", "--threads"] {
+        assert!(h.contains(opt), "run --help lacks {opt}");
+    }
+}

@@ -1,0 +1,79 @@
+//! Whole-run checks on a coarse hydrostatic tank (H/l0 = 10, 1 s): the run
+//! stays stable, the pressure is hydrostatic, results are reproducible and
+//! independent of the thread count.
+
+use std::path::Path;
+
+use mpsbench::config::RunConfig;
+use mpsbench::run::run;
+
+fn coarse(extra: &[&str]) -> RunConfig {
+    let mut sets: Vec<String> = vec!["h_over_l0=10".into(), "t_end=1.0".into()];
+    sets.extend(extra.iter().map(|s| s.to_string()));
+    RunConfig::load(Path::new("benchmarks/tank.toml"), None, &sets).unwrap()
+}
+
+fn metric(out: &mpsbench::run::RunOutput, key: &str) -> f64 {
+    out.metrics()[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("metric {key} missing"))
+}
+
+#[test]
+fn coarse_tank_is_hydrostatic() {
+    let out = run(&coarse(&[]), Some(2), &mut |_| {}).unwrap();
+    assert!(out.divergence.is_none(), "{:?}", out.divergence);
+    // At H/l0 = 10 the top row sits delta = l0/2 below the physical surface.
+    // A constant offset delta against rho g (y_s - y) has a relative L2 error
+    // of sqrt(3) delta / H = 0.087, so 0.12 leaves room for noise while any
+    // wrong sign or scale of the pressure (errors of order 1) fails.
+    let l2 = metric(&out, "pressure_l2_rel");
+    assert!(l2 < 0.12, "pressure_l2_rel = {l2}");
+    // Against the physical surface y_s + l0/2 only noise and discretisation
+    // error remain: a few percent.
+    let l2h = metric(&out, "pressure_l2_rel_surface_half_l0");
+    assert!(l2h < 0.05, "pressure_l2_rel_surface_half_l0 = {l2h}");
+    // Spurious speeds stay well below the gravity-wave speed sqrt(gH).
+    assert!(metric(&out, "max_speed") < 0.3);
+    assert!(metric(&out, "ppe_iterations_mean") > 1.0);
+}
+
+#[test]
+fn results_do_not_depend_on_thread_count() {
+    let cfg = coarse(&["t_end=0.3"]);
+    let a = run(&cfg, Some(1), &mut |_| {}).unwrap();
+    let b = run(&cfg, Some(2), &mut |_| {}).unwrap();
+    assert_eq!(a.timeseries.rows, b.timeseries.rows);
+    assert_eq!(metric(&a, "pressure_l2_rel"), metric(&b, "pressure_l2_rel"));
+}
+
+#[test]
+fn every_solver_gives_the_same_physics() {
+    let base = run(
+        &coarse(&["t_end=0.3", "solver=direct"]),
+        Some(1),
+        &mut |_| {},
+    )
+    .unwrap();
+    for s in ["iccg", "jacobi_cg"] {
+        let cfg = coarse(&["t_end=0.3", &format!("solver={s}")]);
+        let out = run(&cfg, Some(1), &mut |_| {}).unwrap();
+        // Tolerance 1e-8 on the residual: pressures agree to ~1e-6, far below
+        // the 1e-3 allowed here on an error metric of order 0.05.
+        let (a, b) = (
+            metric(&base, "pressure_l2_rel"),
+            metric(&out, "pressure_l2_rel"),
+        );
+        assert!((a - b).abs() < 1e-3, "{s}: {b} vs direct {a}");
+    }
+}
+
+#[test]
+fn a_blown_up_run_is_recorded_as_diverged() {
+    // A fixed dt of 0.05 s moves particles more than l0 per step: the guard
+    // must stop the run and say why, not panic.
+    let out = run(&coarse(&["dt=0.05", "t_ramp=0"]), Some(1), &mut |_| {}).unwrap();
+    assert_eq!(out.metrics()["diverged"], serde_json::json!(true));
+    let d = out.divergence.expect("must diverge");
+    assert!(!d.reason.is_empty() && d.step > 0);
+}
