@@ -57,3 +57,62 @@ pub fn staircase(
     }
     (walls, dummies)
 }
+
+/// An open-top rectangular tank: fluid region {0 < x < width, y > 0}, walls
+/// the floor y = 0 and the sides x = 0 and x = width (up to `top`).
+#[derive(Clone, Copy, Debug)]
+pub struct BoxDomain {
+    pub width: Real,
+    pub top: Real,
+}
+
+impl Domain for BoxDomain {
+    fn phi(&self, p: Vec2) -> Real {
+        let (x, y, w) = (p[0], p[1], self.width);
+        if (0.0..=w).contains(&x) && y >= 0.0 {
+            x.min(w - x).min(y)
+        } else {
+            let dx = (-x).max(x - w).max(0.0);
+            let dy = (-y).max(0.0);
+            -(dx * dx + dy * dy).sqrt()
+        }
+    }
+
+    fn bounds(&self) -> (Vec2, Vec2) {
+        let m = 0.5 * self.width.max(self.top);
+        ([-m, -m], [self.width + m, self.top + m])
+    }
+}
+
+impl BoxDomain {
+    /// Adds the staircase floor and side walls (N_d dummy layers) of this
+    /// tank, on the lattice whose fluid points are ((i + 1/2) l0, (j + 1/2) l0).
+    pub fn add_walls(&self, l0: Real, nd: usize, out: &mut Particles) -> (usize, usize) {
+        let nx = (self.width / l0).round() as usize;
+        let ny = (self.top / l0).round() as usize;
+        let off = (nd + 1) as Real;
+        let top = self.top;
+        staircase(
+            self,
+            [(-off + 0.5) * l0, (-off + 0.5) * l0],
+            l0,
+            (nx + 2 * (nd + 1), ny + nd + 1),
+            nd,
+            |q| q[1] < top,
+            out,
+        )
+    }
+}
+
+/// Adds an nx x ny block of fluid on the lattice ((i + 1/2) l0, (j + 1/2) l0),
+/// i < nx, j < ny: half a spacing from the walls at x = 0 and y = 0.
+pub fn fill_block(nx: usize, ny: usize, l0: Real, out: &mut Particles) {
+    for j in 0..ny {
+        for i in 0..nx {
+            out.push(
+                [(i as Real + 0.5) * l0, (j as Real + 0.5) * l0],
+                Kind::Fluid,
+            );
+        }
+    }
+}

@@ -190,7 +190,10 @@ impl Default for Variant {
     fn default() -> Self {
         Variant {
             name: "default".into(),
-            kernel: KernelKind::Standard,
+            // The seed's Wendland kernel: on the 5 s tank it gave
+            // pressure_l2_rel 0.028 against 0.039 for the standard kernel
+            // (reports/tank_variants); MPS_METHOD.md §8 proposes Std.
+            kernel: KernelKind::Wendland,
             gradient: GradientKind::MinPressure,
             // MPS_METHOD.md §1.2 proposes 2.1/2.1/3.1; measured on the 5 s
             // tank (H/l0 = 40) that choice let kinetic energy grow from the

@@ -14,7 +14,7 @@
 //! ```no_run
 //! use mpsbench::{config::RunConfig, run::run};
 //! let cfg = RunConfig::load("benchmarks/tank.toml".as_ref(), None, &["t_end=0.5".into()]).unwrap();
-//! let out = run(&cfg, None, &mut |_| {}).unwrap();
+//! let out = run(&cfg, Default::default(), &mut |_| {}).unwrap();
 //! println!("{}", out.summary("pressure_l2_rel"));
 //! ```
 
@@ -30,6 +30,8 @@ pub mod par;
 pub mod particles;
 pub mod plot;
 pub mod ppe;
+pub mod reference;
 pub mod run;
 pub mod scenes;
 pub mod solver;
+pub mod vtu;

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use mpsbench::config::RunConfig;
+use mpsbench::run::RunOptions;
 use mpsbench::{output, run};
 
 /// A research harness for the Moving Particle Semi-implicit (MPS) method:
@@ -46,6 +47,10 @@ enum Command {
         /// Number of threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Write N evenly spaced frames (at k t_end / N, k = 1..N) as ParaView
+        /// VTU files under DIR/frames/, with DIR/frames.pvd to open them.
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        frames: usize,
     },
     /// Print a markdown table of metrics from result folders written by `run`.
     Table {
@@ -71,7 +76,8 @@ fn main() -> ExitCode {
             sets,
             out,
             threads,
-        } => match run_cmd(scene, variant, sets, out, threads) {
+            frames,
+        } => match run_cmd(scene, variant, sets, out, RunOptions { threads, frames }) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: {e:#}");
@@ -96,11 +102,11 @@ fn run_cmd(
     variant: Option<PathBuf>,
     sets: Vec<String>,
     out: PathBuf,
-    threads: Option<usize>,
+    opts: RunOptions,
 ) -> anyhow::Result<()> {
     let cfg = RunConfig::load(&scene, variant.as_deref(), &sets)?;
     output::check_target(&out)?;
-    if let Some(n) = threads {
+    if let Some(n) = opts.threads {
         anyhow::ensure!(n > 0, "--threads must be at least 1");
     }
     let bar = if std::io::stderr().is_terminal() {
@@ -115,7 +121,7 @@ fn run_cmd(
     } else {
         ProgressBar::hidden()
     };
-    let result = run::run(&cfg, threads, &mut |p| {
+    let result = run::run(&cfg, opts, &mut |p| {
         bar.set_position((1000.0 * p.t / p.t_end).min(1000.0) as u64);
         bar.set_message(format!(
             "t = {:.3} / {:.3} s, step {}",
@@ -126,6 +132,7 @@ fn run_cmd(
     output::write_run(&out, &cfg, &result)?;
     let headline = match cfg.scene.name() {
         "tank" => "pressure_l2_rel",
+        "dam_break" => "front_rmse_z_shifted",
         _ => "steps",
     };
     println!("{}", result.summary(headline));

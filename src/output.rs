@@ -112,6 +112,19 @@ fn write_files(dir: &Path, cfg: &RunConfig, out: &RunOutput) -> Result<(), Outpu
     }
     w.flush().map_err(io(&p))?;
 
+    if !out.frames.is_empty() {
+        let fdir = dir.join("frames");
+        fs::create_dir_all(&fdir).map_err(io(&fdir))?;
+        let mut entries = Vec::new();
+        for (k, f) in out.frames.iter().enumerate() {
+            let name = format!("frames/frame_{k:04}.vtu");
+            let p = dir.join(&name);
+            fs::write(&p, crate::vtu::vtu(f)).map_err(io(&p))?;
+            entries.push((f.t, name));
+        }
+        let p = dir.join("frames.pvd");
+        fs::write(&p, crate::vtu::pvd(&entries)).map_err(io(&p))?;
+    }
     for (name, svg) in &out.figures {
         let p = dir.join(name);
         fs::write(&p, svg).map_err(io(&p))?;

@@ -88,3 +88,153 @@ pub fn scatter_with_line(
     }
     svg
 }
+
+/// Several lines over one set of reference points (for time series against
+/// experiments).
+pub fn lines_over_points(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+    reference: (&str, &[(f64, f64)]),
+) -> String {
+    let palette = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+    ];
+    let mut svg = String::new();
+    {
+        let all = || {
+            lines
+                .iter()
+                .flat_map(|l| l.1.iter().copied())
+                .chain(reference.1.iter().copied())
+        };
+        let (x0, x1) = range(all().map(|p| p.0));
+        let (y0, y1) = range(all().map(|p| p.1));
+        let root = SVGBackend::with_string(&mut svg, (800, 600)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        if let Ok(mut chart) = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .draw();
+            for (k, (label, pts)) in lines.iter().enumerate() {
+                let colour = palette[k % palette.len()];
+                if let Ok(s) =
+                    chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
+                {
+                    s.label(label.as_str()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                    });
+                }
+            }
+            if let Ok(s) = chart.draw_series(
+                reference
+                    .1
+                    .iter()
+                    .map(|&p| Circle::new(p, 4, BLACK.filled())),
+            ) {
+                s.label(reference.0)
+                    .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
+            }
+            let _ = chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw();
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+/// A colour from blue (0) through green to red (1).
+fn colour_map(f: f64) -> RGBColor {
+    let f = f.clamp(0.0, 1.0);
+    let hue = (1.0 - f) * 240.0 / 360.0;
+    let c = HSLColor(hue, 0.9, 0.45).to_rgba();
+    RGBColor(c.0, c.1, c.2)
+}
+
+/// Particles coloured by a value, wall particles in grey, with a colour bar:
+/// the picture a reviewer compares across variants at a glance.
+pub fn particles_coloured(
+    title: &str,
+    points: &[(f64, f64, f64)],
+    walls: &[(f64, f64)],
+    vmin: f64,
+    vmax: f64,
+    value_label: &str,
+) -> String {
+    let mut svg = String::new();
+    {
+        let xs = || points.iter().map(|p| p.0).chain(walls.iter().map(|w| w.0));
+        let ys = || points.iter().map(|p| p.1).chain(walls.iter().map(|w| w.1));
+        let (x0, x1) = range(xs());
+        let (y0, y1) = range(ys());
+        // Equal axis scales: the plot area's aspect follows the data.
+        let plot_w = 760.0;
+        let plot_h = (plot_w * (y1 - y0) / (x1 - x0)).clamp(200.0, 900.0);
+        let root = SVGBackend::with_string(&mut svg, (900, plot_h as u32 + 90)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let (main, bar) = root.split_horizontally(790);
+        if let Ok(mut chart) = ChartBuilder::on(&main)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(x0..x1, y0..y1)
+        {
+            let _ = chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc("x (m)")
+                .y_desc("y (m)")
+                .draw();
+            let _ = chart.draw_series(
+                walls
+                    .iter()
+                    .map(|&w| Circle::new(w, 1, RGBColor(150, 150, 150).filled())),
+            );
+            let span = (vmax - vmin).max(1e-12);
+            let _ =
+                chart.draw_series(points.iter().map(|&(x, y, v)| {
+                    Circle::new((x, y), 2, colour_map((v - vmin) / span).filled())
+                }));
+        }
+        if let Ok(mut cb) = ChartBuilder::on(&bar)
+            .margin_top(40)
+            .margin_bottom(45)
+            .margin_right(10)
+            .y_label_area_size(55)
+            .caption(value_label, ("sans-serif", 12))
+            .build_cartesian_2d(0.0..1.0, vmin..vmax)
+        {
+            let _ = cb.configure_mesh().disable_mesh().disable_x_axis().draw();
+            let steps = 64;
+            let _ = cb.draw_series((0..steps).map(|k| {
+                let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
+                Rectangle::new(
+                    [
+                        (0.0, vmin + a * (vmax - vmin)),
+                        (1.0, vmin + b * (vmax - vmin)),
+                    ],
+                    colour_map(a).filled(),
+                )
+            }));
+        }
+        let _ = root.present();
+    }
+    svg
+}

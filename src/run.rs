@@ -11,8 +11,9 @@ use crate::diagnostics::Divergence;
 use crate::kernel::{CubicSpline, Kernel, Standard, Wendland};
 use crate::operators::{GradientForm, MinPressure, Toyoda};
 use crate::particles::Kind;
-use crate::scenes::{tank, SceneConfig};
+use crate::scenes::{dam_break, tank, SceneConfig};
 use crate::solver::Solver;
+use crate::vtu::Frame;
 
 /// Progress of a running simulation, reported to the caller's callback.
 #[derive(Clone, Copy, Debug)]
@@ -22,9 +23,19 @@ pub struct Progress {
     pub step: usize,
 }
 
+/// How to run, beyond the configuration: these do not change the physics.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
+    /// Threads of the run's own pool (default: all cores).
+    pub threads: Option<usize>,
+    /// Number of evenly spaced ParaView frames to keep (at k t_end / N, k = 1..N).
+    pub frames: usize,
+}
+
 /// What a scene's run function gets besides its own configuration.
 pub struct RunContext<'a> {
     pub variant: &'a Variant,
+    pub frames: usize,
     pub progress: &'a mut (dyn FnMut(Progress) + Send),
 }
 
@@ -45,6 +56,8 @@ pub struct RunOutput {
     pub timeseries: TimeSeries,
     /// (file name, SVG text).
     pub figures: Vec<(String, String)>,
+    /// ParaView frames requested with [`RunOptions::frames`].
+    pub frames: Vec<Frame>,
     pub divergence: Option<Divergence>,
 }
 
@@ -93,48 +106,59 @@ impl RunOutput {
 /// that hand-off cost 45 % of a small tank's run time).
 pub fn run(
     cfg: &RunConfig,
-    threads: Option<usize>,
+    opts: RunOptions,
     progress: &mut (dyn FnMut(Progress) + Send),
 ) -> Result<RunOutput, rayon::ThreadPoolBuildError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
+    if let Some(n) = opts.threads {
         builder = builder.num_threads(n);
     }
     let pool = builder.build()?;
-    Ok(pool.install(|| dispatch(cfg, progress)))
+    Ok(pool.install(|| dispatch(cfg, opts.frames, progress)))
 }
 
 /// The one `match` that turns variant choices into types: every loop below
 /// it is monomorphised.
-fn dispatch(cfg: &RunConfig, progress: &mut (dyn FnMut(Progress) + Send)) -> RunOutput {
+fn dispatch(
+    cfg: &RunConfig,
+    frames: usize,
+    progress: &mut (dyn FnMut(Progress) + Send),
+) -> RunOutput {
     match (cfg.variant.kernel, cfg.variant.gradient) {
         (KernelKind::Standard, GradientKind::MinPressure) => {
-            run_with::<Standard, MinPressure>(cfg, progress)
+            run_with::<Standard, MinPressure>(cfg, frames, progress)
         }
-        (KernelKind::Standard, GradientKind::Toyoda) => run_with::<Standard, Toyoda>(cfg, progress),
+        (KernelKind::Standard, GradientKind::Toyoda) => {
+            run_with::<Standard, Toyoda>(cfg, frames, progress)
+        }
         (KernelKind::Wendland, GradientKind::MinPressure) => {
-            run_with::<Wendland, MinPressure>(cfg, progress)
+            run_with::<Wendland, MinPressure>(cfg, frames, progress)
         }
-        (KernelKind::Wendland, GradientKind::Toyoda) => run_with::<Wendland, Toyoda>(cfg, progress),
+        (KernelKind::Wendland, GradientKind::Toyoda) => {
+            run_with::<Wendland, Toyoda>(cfg, frames, progress)
+        }
         (KernelKind::Bspline, GradientKind::MinPressure) => {
-            run_with::<CubicSpline, MinPressure>(cfg, progress)
+            run_with::<CubicSpline, MinPressure>(cfg, frames, progress)
         }
         (KernelKind::Bspline, GradientKind::Toyoda) => {
-            run_with::<CubicSpline, Toyoda>(cfg, progress)
+            run_with::<CubicSpline, Toyoda>(cfg, frames, progress)
         }
     }
 }
 
 fn run_with<K: Kernel, G: GradientForm>(
     cfg: &RunConfig,
+    frames: usize,
     progress: &mut (dyn FnMut(Progress) + Send),
 ) -> RunOutput {
     let ctx = RunContext {
         variant: &cfg.variant,
+        frames,
         progress,
     };
     let mut out = match &cfg.scene {
         SceneConfig::Tank(c) => tank::run::<K, G>(c, ctx),
+        SceneConfig::DamBreak(c) => dam_break::run::<K, G>(c, ctx),
     };
     let v = &cfg.variant;
     let m = &mut out.run_metrics;
@@ -161,7 +185,7 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
     t_end: f64,
     interval: f64,
     columns: &[&str],
-    progress: &mut (dyn FnMut(Progress) + Send),
+    ctx: RunContext,
     mut sample: impl FnMut(&Solver<K, G, D>) -> Vec<f64>,
 ) -> RunOutput {
     let start = Instant::now();
@@ -181,6 +205,9 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
     let mut divergence = None;
     let fluid = s.particles.count(Kind::Fluid).max(1) as f64;
     let mut last_report = Instant::now();
+    let nframes = ctx.frames;
+    let mut frames = Vec::with_capacity(nframes);
+    let frame_time = |k: usize| t_end * k as f64 / nframes as f64;
     while s.t < t_end - 1e-12 {
         let verdict = s.step();
         let st = s.last;
@@ -212,8 +239,11 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
                 next_sample += interval;
             }
         }
+        while frames.len() < nframes && (s.t >= frame_time(frames.len() + 1) - 1e-12 || done) {
+            frames.push(Frame::capture(s.t, &s.particles));
+        }
         if last_report.elapsed().as_millis() >= 100 || done {
-            progress(Progress {
+            (ctx.progress)(Progress {
                 t: s.t,
                 t_end,
                 step: s.step,
@@ -272,6 +302,7 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
         scene_metrics: Map::new(),
         timeseries: ts,
         figures: Vec::new(),
+        frames,
         divergence,
     }
 }

@@ -90,7 +90,9 @@ fn set_overrides_scene_and_variant_keys() {
     .map(|s| s.to_string())
     .collect();
     let cfg = RunConfig::load(Path::new(TANK), None, &sets).unwrap();
-    let SceneConfig::Tank(t) = &cfg.scene;
+    let SceneConfig::Tank(t) = &cfg.scene else {
+        panic!("tank.toml is a tank scene")
+    };
     assert_eq!(t.t_end, 1.0);
     assert_eq!(t.h_over_l0, 20.0);
     assert_eq!(mpsbench::config::enum_name(&cfg.variant.kernel), "wendland");

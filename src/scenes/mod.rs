@@ -1,6 +1,7 @@
 //! Scenes: what to simulate. Each scene has a typed configuration, a builder
 //! (particles, domain, what the scene needs) and its own probes and metrics.
 
+pub mod dam_break;
 pub mod tank;
 
 use serde::{Deserialize, Serialize};
@@ -14,7 +15,12 @@ use crate::config::{dotted_keys, ConfigError};
 pub enum SceneConfig {
     /// Hydrostatic tank (MPS_METHOD.md §6.1).
     Tank(tank::TankConfig),
+    /// Dam break against Martin & Moyce 1952 (MPS_METHOD.md §6.2).
+    DamBreak(dam_break::DamBreakConfig),
 }
+
+/// The scene names a file may give.
+pub const SCENE_NAMES: &[&str] = &["tank", "dam_break"];
 
 impl SceneConfig {
     /// Reads a scene from a parsed TOML table; `file` names the source in errors.
@@ -29,10 +35,15 @@ impl SceneConfig {
                     "missing key `scene`; allowed: scene = \"tank\"".into(),
                 ))
             }
-            Some(toml::Value::String(s)) if s == "tank" => {}
+            Some(toml::Value::String(s)) if SCENE_NAMES.contains(&s.as_str()) => {}
             Some(v) => {
                 return Err(parse_err(format!(
-                    "key `scene` = {v}: unknown scene; allowed: \"tank\""
+                    "key `scene` = {v}: unknown scene; allowed: {}",
+                    SCENE_NAMES
+                        .iter()
+                        .map(|s| format!("\"{s}\""))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )))
             }
         }
@@ -58,12 +69,14 @@ impl SceneConfig {
     pub fn name(&self) -> &'static str {
         match self {
             SceneConfig::Tank(_) => "tank",
+            SceneConfig::DamBreak(_) => "dam_break",
         }
     }
 
     pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         match self {
             SceneConfig::Tank(c) => c.validate(origin),
+            SceneConfig::DamBreak(c) => c.validate(origin),
         }
     }
 
@@ -71,12 +84,14 @@ impl SceneConfig {
     pub fn l0(&self) -> f64 {
         match self {
             SceneConfig::Tank(c) => c.l0(),
+            SceneConfig::DamBreak(c) => c.l0(),
         }
     }
 
     pub fn t_end(&self) -> f64 {
         match self {
             SceneConfig::Tank(c) => c.t_end,
+            SceneConfig::DamBreak(c) => c.t_end,
         }
     }
 }

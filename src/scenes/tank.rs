@@ -5,13 +5,13 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
-use crate::boundary::{dummy_layers, staircase, Domain};
+use crate::boundary::{dummy_layers, fill_block, BoxDomain};
 use crate::config::ConfigError;
 use crate::config::DummyPressure;
 use crate::diagnostics::Limits;
 use crate::kernel::Kernel;
 use crate::kernel::{Radii, Standard};
-use crate::math::{norm2, sub, Real, Vec2, G};
+use crate::math::{norm2, sub, Real, G};
 use crate::neighbors::{CellList, NeighborList};
 use crate::operators::GradientForm;
 use crate::operators::{self, Geometry};
@@ -114,29 +114,11 @@ impl TankConfig {
     }
 }
 
-/// The tank's fluid region {0 < x < W, y > 0}; walls are the floor y = 0 and
-/// the sides x = 0, x = W.
-#[derive(Clone, Copy, Debug)]
-pub struct TankDomain {
-    pub width: Real,
-    pub top: Real,
-}
-
-impl Domain for TankDomain {
-    fn phi(&self, p: Vec2) -> Real {
-        let (x, y, w) = (p[0], p[1], self.width);
-        if x >= 0.0 && x <= w && y >= 0.0 {
-            x.min(w - x).min(y)
-        } else {
-            let dx = (-x).max(x - w).max(0.0);
-            let dy = (-y).max(0.0);
-            -(dx * dx + dy * dy).sqrt()
-        }
-    }
-
-    fn bounds(&self) -> (Vec2, Vec2) {
-        let m = 0.5 * self.width;
-        ([-m, -m], [self.width + m, self.top + m])
+/// The tank as a domain.
+pub fn domain(c: &TankConfig) -> BoxDomain {
+    BoxDomain {
+        width: c.width,
+        top: c.wall_height,
     }
 }
 
@@ -144,32 +126,13 @@ impl Domain for TankDomain {
 /// and beside it, all at rest with the hydrostatic pressure rho g (H - y).
 pub fn build(c: &TankConfig, nd: usize) -> Particles {
     let l0 = c.l0();
-    let nx = (c.width / l0).round() as usize;
-    let ny = (c.depth / l0).round() as usize;
-    let nwall = (c.wall_height / l0).round() as usize;
-    let mut p = Particles::with_capacity(nx * ny + 2 * (nd + 1) * (nwall + nx));
-    for j in 0..ny {
-        for i in 0..nx {
-            p.push(
-                [(i as Real + 0.5) * l0, (j as Real + 0.5) * l0],
-                Kind::Fluid,
-            );
-        }
-    }
-    let domain = TankDomain {
-        width: c.width,
-        top: c.wall_height,
-    };
-    let off = (nd + 1) as Real;
-    staircase(
-        &domain,
-        [(-off + 0.5) * l0, (-off + 0.5) * l0],
-        l0,
-        (nx + 2 * (nd + 1), nwall + nd + 1),
-        nd,
-        |q| q[1] < c.wall_height,
-        &mut p,
+    let (nx, ny) = (
+        (c.width / l0).round() as usize,
+        (c.depth / l0).round() as usize,
     );
+    let mut p = Particles::default();
+    fill_block(nx, ny, l0, &mut p);
+    domain(c).add_walls(l0, nd, &mut p);
     let h = ny as Real * l0;
     for i in 0..p.len() {
         p.pressure[i] = RHO * G * (h - p.pos[i][1]).max(0.0);
@@ -228,7 +191,7 @@ fn surface_height(p: &Particles, width: Real, l0: Real, re_lap: Real) -> Real {
     cols.iter().sum::<Real>() / cols.len().max(1) as Real
 }
 
-fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, TankDomain>, c: &TankConfig) -> Sample {
+fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, BoxDomain>, c: &TankConfig) -> Sample {
     let p = &s.particles;
     let l0 = s.params.l0;
     let re_lap = s.params.radii.lap.re;
@@ -311,14 +274,12 @@ fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, TankDomain>, c: &TankC
 /// Runs the tank with kernel `K` and gradient form `Gr`.
 pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunOutput {
     let l0 = c.l0();
-    let params = Params::new::<K>(ctx.variant, l0, c.t_ramp, (G * c.depth).sqrt());
+    let variant = ctx.variant;
+    let params = Params::new::<K>(variant, l0, c.t_ramp, (G * c.depth).sqrt());
     let nd = dummy_layers(params.radii.re_max() / l0);
     let particles = build(c, nd);
     let fluid = particles.count(Kind::Fluid) as f64;
-    let domain = TankDomain {
-        width: c.width,
-        top: c.wall_height,
-    };
+    let domain = domain(c);
     let mass = RHO * l0 * l0 * fluid;
     let limits = Limits {
         u_cap: 3.0 * (2.0 * G * c.depth).sqrt(),
@@ -326,9 +287,9 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
         // corresponds to an RMS speed of about 0.045 sqrt(gH).
         e_available: 1e-3 * mass * G * c.depth,
         l0,
-        fixed_dt: ctx.variant.dt.is_some(),
+        fixed_dt: variant.dt.is_some(),
     };
-    let mut solver: Solver<K, Gr, TankDomain> = Solver::new(particles, params, domain, limits);
+    let mut solver: Solver<K, Gr, BoxDomain> = Solver::new(particles, params, domain, limits);
     let y0 = surface_height(&solver.particles, c.width, l0, solver.params.radii.lap.re);
     let mut acc = Accum::default();
     let t_avg = 0.5 * c.t_end;
@@ -343,7 +304,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
         c.t_end,
         c.sample_interval,
         &columns,
-        ctx.progress,
+        ctx,
         |s| {
             let m = measure(s, c);
             if s.t >= t_avg - 1e-12 {
@@ -416,7 +377,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
 
 /// Fluid particles' pressure against height over the analytic line.
 fn pressure_figure<K: Kernel, Gr: GradientForm>(
-    s: &Solver<K, Gr, TankDomain>,
+    s: &Solver<K, Gr, BoxDomain>,
     c: &TankConfig,
 ) -> String {
     let p = &s.particles;

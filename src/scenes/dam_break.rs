@@ -1,0 +1,533 @@
+//! 2-D dam break on a dry bed against Martin & Moyce (1952)
+//! (MPS_METHOD.md §6.2): a water column a wide and n^2 a high at the left
+//! wall of a tank, released at t = 0. Measured: the surge front Z = x_f/a
+//! against T = n t sqrt(g/a), the residual column H = eta/(n^2 a) against
+//! tau = t sqrt(g/a), pressures at wall probes, and particle snapshots.
+
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Map, Value};
+
+use crate::boundary::{dummy_layers, fill_block, BoxDomain};
+use crate::config::ConfigError;
+use crate::diagnostics::Limits;
+use crate::kernel::Kernel;
+use crate::math::{norm2, sub, Real, Vec2, G};
+use crate::neighbors::NeighborList;
+use crate::operators::GradientForm;
+use crate::particles::{Kind, Particles};
+use crate::plot;
+use crate::reference::{self, MM52_COLUMN, MM52_COLUMN_TABLE6, MM52_FRONT, MM52_FRONT_TABLE2};
+use crate::run::{drive, RunContext, RunOutput};
+use crate::solver::{Params, Solver, RHO};
+
+/// A named wall point whose kernel-averaged pressure is recorded.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Probe {
+    pub name: String,
+    pub x: f64,
+    pub y: f64,
+}
+
+/// Scene keys of `benchmarks/dam_break.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DamBreakConfig {
+    /// a: initial column width (m); Martin & Moyce: 2.25 in.
+    pub column_width: f64,
+    /// n^2 a: initial column height (m).
+    pub column_height: f64,
+    /// Inner length of the tank (m).
+    pub tank_length: f64,
+    /// Height of the tank walls (m).
+    pub tank_height: f64,
+    /// Resolution a/l0.
+    pub a_over_l0: f64,
+    pub t_end: f64,
+    /// Time between samples (s).
+    pub sample_interval: f64,
+    /// Nondimensional times T of the pressure snapshots.
+    pub snapshot_times: Vec<f64>,
+    pub pressure_probes: Vec<Probe>,
+}
+
+const A: f64 = 0.05715;
+
+impl Default for DamBreakConfig {
+    fn default() -> Self {
+        DamBreakConfig {
+            column_width: A,
+            column_height: 2.0 * A,
+            tank_length: 4.0 * A,
+            tank_height: 3.0 * A,
+            a_over_l0: 40.0,
+            t_end: 0.3,
+            sample_interval: 0.001,
+            snapshot_times: vec![1.0, 2.0, 3.0, 4.5],
+            pressure_probes: vec![
+                Probe {
+                    name: "P1".into(),
+                    x: 4.0 * A,
+                    y: 0.2 * A,
+                },
+                Probe {
+                    name: "P2".into(),
+                    x: 4.0 * A,
+                    y: 0.0,
+                },
+            ],
+        }
+    }
+}
+
+impl DamBreakConfig {
+    pub fn l0(&self) -> f64 {
+        self.column_width / self.a_over_l0
+    }
+
+    /// n^2 = column height / a.
+    pub fn n2(&self) -> f64 {
+        self.column_height / self.column_width
+    }
+
+    /// T = n t sqrt(g/a).
+    pub fn big_t(&self, t: f64) -> f64 {
+        self.n2().sqrt() * t * (G / self.column_width).sqrt()
+    }
+
+    /// tau = t sqrt(g/a).
+    pub fn tau(&self, t: f64) -> f64 {
+        t * (G / self.column_width).sqrt()
+    }
+
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        let bad = |key: &str, value: String, allowed: &str| {
+            Err(ConfigError::Invalid {
+                origin: origin.into(),
+                key: key.into(),
+                value,
+                allowed: allowed.into(),
+            })
+        };
+        let pos = |v: f64| v > 0.0 && v.is_finite();
+        for (k, v) in [
+            ("column_width", self.column_width),
+            ("column_height", self.column_height),
+            ("t_end", self.t_end),
+            ("sample_interval", self.sample_interval),
+        ] {
+            if !pos(v) {
+                return bad(k, v.to_string(), "allowed: a positive number");
+            }
+        }
+        if !(self.a_over_l0 >= 4.0 && self.a_over_l0 <= 1000.0) {
+            return bad(
+                "a_over_l0",
+                self.a_over_l0.to_string(),
+                "allowed: 4 <= a_over_l0 <= 1000",
+            );
+        }
+        let l0 = self.l0();
+        for (k, v) in [
+            ("column_height", self.column_height),
+            ("tank_length", self.tank_length),
+        ] {
+            let cells = v / l0;
+            if (cells - cells.round()).abs() > 1e-6 {
+                return bad(
+                    k,
+                    v.to_string(),
+                    "allowed: a whole number of spacings l0 = column_width / a_over_l0",
+                );
+            }
+        }
+        if self.tank_length < self.column_width + 2.0 * l0 || !self.tank_length.is_finite() {
+            return bad(
+                "tank_length",
+                self.tank_length.to_string(),
+                "allowed: tank_length >= column_width + 2 l0",
+            );
+        }
+        if self.tank_height.is_nan() || self.tank_height < self.column_height {
+            return bad(
+                "tank_height",
+                self.tank_height.to_string(),
+                "allowed: tank_height >= column_height",
+            );
+        }
+        if self.sample_interval > self.t_end {
+            return bad(
+                "sample_interval",
+                self.sample_interval.to_string(),
+                "allowed: sample_interval <= t_end",
+            );
+        }
+        if let Some(t) = self
+            .snapshot_times
+            .iter()
+            .find(|t| !(**t > 0.0 && t.is_finite()))
+        {
+            return bad(
+                "snapshot_times",
+                t.to_string(),
+                "allowed: positive nondimensional times T",
+            );
+        }
+        for p in &self.pressure_probes {
+            let inside = (-l0..=self.tank_length + l0).contains(&p.x)
+                && (-l0..=self.tank_height).contains(&p.y);
+            if !inside || p.name.is_empty() {
+                return bad(
+                    "pressure_probes",
+                    format!("{{ name = \"{}\", x = {}, y = {} }}", p.name, p.x, p.y),
+                    "allowed: a named point on or inside the tank walls",
+                );
+            }
+        }
+        Ok(())
+    }
+
+    fn domain(&self) -> BoxDomain {
+        BoxDomain {
+            width: self.tank_length,
+            top: self.tank_height,
+        }
+    }
+}
+
+/// The column at rest with hydrostatic pressure, the tank walls around it.
+pub fn build(c: &DamBreakConfig, nd: usize) -> Particles {
+    let l0 = c.l0();
+    let (nx, ny) = (
+        (c.column_width / l0).round() as usize,
+        (c.column_height / l0).round() as usize,
+    );
+    let mut p = Particles::default();
+    fill_block(nx, ny, l0, &mut p);
+    c.domain().add_walls(l0, nd, &mut p);
+    let h = ny as Real * l0;
+    for i in 0..p.len() {
+        let r = p.pos[i];
+        if r[0] < c.column_width + l0 && r[1] < h {
+            p.pressure[i] = RHO * G * (h - r[1]);
+        }
+    }
+    p
+}
+
+/// Union-find root with path halving.
+fn root(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        parent[i as usize] = parent[parent[i as usize] as usize];
+        i = parent[i as usize];
+    }
+    i
+}
+
+/// The main cluster: the largest connected component of the fluid-fluid
+/// graph with link length 1.5 l0 (MPS_METHOD.md §6.2), from a neighbour list
+/// that holds every pair closer than the link. Returns a mask over particles.
+pub fn main_cluster(pos: &[Vec2], kind: &[Kind], nbr: &NeighborList, link: Real) -> Vec<bool> {
+    let n = pos.len();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    for i in 0..n {
+        if kind[i] != Kind::Fluid {
+            continue;
+        }
+        for &j in nbr.of(i) {
+            let j = j as usize;
+            if kind[j] == Kind::Fluid && norm2(sub(pos[j], pos[i])) < link * link {
+                let (a, b) = (root(&mut parent, i as u32), root(&mut parent, j as u32));
+                if a != b {
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+        }
+    }
+    let mut size = vec![0usize; n];
+    for (i, k) in kind.iter().enumerate() {
+        if *k == Kind::Fluid {
+            size[root(&mut parent, i as u32) as usize] += 1;
+        }
+    }
+    let best = (0..n)
+        .max_by_key(|&r| (size[r], std::cmp::Reverse(r)))
+        .unwrap_or(0);
+    (0..n)
+        .map(|i| kind[i] == Kind::Fluid && root(&mut parent, i as u32) as usize == best)
+        .collect()
+}
+
+/// Front x_f = max x + l0/2 and column eta = max y + l0/2 at x < 1.5 l0,
+/// over the main cluster.
+fn front_and_column(p: &Particles, cluster: &[bool], l0: Real) -> (Real, Real) {
+    let (mut xf, mut eta) = (0.0f64, 0.0f64);
+    for (r, _) in p.pos.iter().zip(cluster).filter(|(_, c)| **c) {
+        xf = xf.max(r[0] + 0.5 * l0);
+        if r[0] < 1.5 * l0 {
+            eta = eta.max(r[1] + 0.5 * l0);
+        }
+    }
+    (xf, eta)
+}
+
+/// Kernel-weighted fluid pressure within `re` of a point (MPS_METHOD.md §6.1);
+/// 0 when no fluid is there.
+fn probe_pressure<K: Kernel>(p: &Particles, at: Vec2, re: Real) -> Real {
+    let (mut pw, mut ww) = (0.0, 0.0);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            let w = K::w(norm2(sub(p.pos[i], at)).sqrt(), re);
+            pw += w * p.pressure[i];
+            ww += w;
+        }
+    }
+    if ww > 0.0 {
+        pw / ww
+    } else {
+        0.0
+    }
+}
+
+/// Linear interpolation of a monotone-in-x series; `None` outside its range.
+pub fn interpolate(series: &[(f64, f64)], x: f64) -> Option<f64> {
+    if series.is_empty() || x < series[0].0 || x > series[series.len() - 1].0 {
+        return None;
+    }
+    let k = series.partition_point(|s| s.0 < x);
+    if k == 0 {
+        return Some(series[0].1);
+    }
+    let (a, b) = (series[k - 1], series[k]);
+    Some(if b.0 > a.0 {
+        a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
+    } else {
+        b.1
+    })
+}
+
+/// RMSE of a simulated series against reference points, raw and with the
+/// best time shift in [-0.3, 0.3] (MPS_METHOD.md §6.2), over the reference
+/// points the run reached and `valid` accepts (in the raw comparison).
+#[derive(Clone, Debug, Serialize)]
+pub struct SeriesError {
+    pub rmse: Option<f64>,
+    pub rmse_shifted: Option<f64>,
+    pub shift: Option<f64>,
+    /// Reference abscissae (T or tau) of the points used.
+    pub points_used: Vec<f64>,
+}
+
+pub fn series_error(
+    sim: &[(f64, f64)],
+    reference: &[(f64, f64)],
+    valid: impl Fn(f64, f64) -> bool,
+) -> SeriesError {
+    let used: Vec<(f64, f64)> = reference
+        .iter()
+        .copied()
+        .filter(|&(x, _)| interpolate(sim, x).is_some_and(|v| valid(x, v)))
+        .collect();
+    let rmse_at = |shift: f64| -> Option<f64> {
+        let mut s = 0.0;
+        for &(x, y) in &used {
+            // Before the simulation's first sample the front is at rest.
+            let v = if x + shift < sim.first()?.0 {
+                sim[0].1
+            } else {
+                interpolate(sim, x + shift)?
+            };
+            s += (v - y).powi(2);
+        }
+        Some((s / used.len() as f64).sqrt())
+    };
+    if used.is_empty() {
+        return SeriesError {
+            rmse: None,
+            rmse_shifted: None,
+            shift: None,
+            points_used: vec![],
+        };
+    }
+    let mut best: Option<(f64, f64)> = None;
+    for k in -60..=60 {
+        let shift = k as f64 * 0.005;
+        if let Some(e) = rmse_at(shift) {
+            if best.is_none_or(|(b, _)| e < b) {
+                best = Some((e, shift));
+            }
+        }
+    }
+    SeriesError {
+        rmse: rmse_at(0.0),
+        rmse_shifted: best.map(|b| b.0),
+        shift: best.map(|b| b.1),
+        points_used: used.iter().map(|p| p.0).collect(),
+    }
+}
+
+struct Snapshot {
+    big_t: f64,
+    points: Vec<(f64, f64, f64)>,
+    walls: Vec<(f64, f64)>,
+}
+
+/// Runs the dam break with kernel `K` and gradient form `Gr`.
+pub fn run<K: Kernel, Gr: GradientForm>(c: &DamBreakConfig, ctx: RunContext) -> RunOutput {
+    let l0 = c.l0();
+    let variant = ctx.variant;
+    let u_ref = (2.0 * G * c.column_height).sqrt();
+    let params = Params::new::<K>(variant, l0, 0.0, u_ref);
+    let nd = dummy_layers(params.radii.re_max() / l0);
+    let particles = build(c, nd);
+    let fluid = particles.count(Kind::Fluid) as f64;
+    let h = (c.column_height / l0).round() * l0;
+    // E_av = E_p(0) - E_p,min: the column spread over the whole floor.
+    let depth_min = c.column_width * h / c.tank_length;
+    let mass = RHO * l0 * l0 * fluid;
+    let limits = Limits {
+        u_cap: 3.0 * u_ref,
+        e_available: mass * G * 0.5 * (h - depth_min),
+        l0,
+        fixed_dt: variant.dt.is_some(),
+    };
+    let mut solver: Solver<K, Gr, BoxDomain> = Solver::new(particles, params, c.domain(), limits);
+    let re_lap = solver.params.radii.lap.re;
+    let (mut front, mut column) = (vec![(0.0, 1.0)], vec![(0.0, 1.0)]);
+    let mut peaks = vec![0.0f64; c.pressure_probes.len()];
+    let mut snaps: Vec<Snapshot> = Vec::new();
+    let mut targets: Vec<f64> = c.snapshot_times.clone();
+    targets.sort_by(f64::total_cmp);
+    let mut columns: Vec<String> = vec!["front_z".into(), "column_h".into()];
+    columns.extend(c.pressure_probes.iter().map(|p| format!("p_{}", p.name)));
+    let cols: Vec<&str> = columns.iter().map(String::as_str).collect();
+    let mut out = drive(&mut solver, c.t_end, c.sample_interval, &cols, ctx, |s| {
+        let p = &s.particles;
+        let cluster = main_cluster(&p.pos, &p.kind, &s.nbr, 1.5 * l0);
+        let (xf, eta) = front_and_column(p, &cluster, l0);
+        let (bt, tau) = (c.big_t(s.t), c.tau(s.t));
+        front.push((bt, xf / c.column_width));
+        column.push((tau, eta / c.column_height));
+        let mut row = vec![xf / c.column_width, eta / c.column_height];
+        for (k, pr) in c.pressure_probes.iter().enumerate() {
+            let v = probe_pressure::<K>(p, [pr.x, pr.y], re_lap);
+            peaks[k] = peaks[k].max(v);
+            row.push(v);
+        }
+        while snaps.len() < targets.len() && bt >= targets[snaps.len()] {
+            snaps.push(Snapshot {
+                big_t: bt,
+                points: (0..p.len())
+                    .filter(|&i| p.kind[i] == Kind::Fluid)
+                    .map(|i| (p.pos[i][0], p.pos[i][1], p.pressure[i]))
+                    .collect(),
+                walls: (0..p.len())
+                    .filter(|&i| p.kind[i] == Kind::Wall)
+                    .map(|i| (p.pos[i][0], p.pos[i][1]))
+                    .collect(),
+            });
+        }
+        row
+    });
+    let z_wall = c.tank_length / c.column_width;
+    let ref_front = reference::series(MM52_FRONT, MM52_FRONT_TABLE2, "T", "Z");
+    let ref_column = reference::series(MM52_COLUMN, MM52_COLUMN_TABLE6, "tau", "H");
+    // A front point counts while the simulated front has not reached the
+    // downstream wall (within one spacing) and the reference lies inside the tank.
+    let fe = series_error(&front, &ref_front, |_, z| z < z_wall - l0 / c.column_width);
+    let ce = series_error(&column, &ref_column, |_, _| true);
+    let m = &mut out.scene_metrics;
+    m.insert("front_rmse_z".into(), json!(fe.rmse));
+    m.insert("front_rmse_z_shifted".into(), json!(fe.rmse_shifted));
+    m.insert("front_shift_t".into(), json!(fe.shift));
+    m.insert("front_points_used_t".into(), json!(fe.points_used));
+    m.insert("column_rmse_h".into(), json!(ce.rmse));
+    m.insert("column_rmse_h_shifted".into(), json!(ce.rmse_shifted));
+    m.insert("column_shift_tau".into(), json!(ce.shift));
+    m.insert("column_points_used_tau".into(), json!(ce.points_used));
+    m.insert("reference_front".into(), json!(MM52_FRONT_TABLE2));
+    m.insert("reference_column".into(), json!(MM52_COLUMN_TABLE6));
+    m.insert("big_t_final".into(), json!(c.big_t(solver.t)));
+    // The first time the front reaches the downstream wall, in T.
+    let impact = front
+        .iter()
+        .find(|f| f.1 >= z_wall - l0 / c.column_width)
+        .map(|f| f.0);
+    m.insert("wall_impact_big_t".into(), json!(impact));
+    let mut pk = Map::new();
+    for (pr, v) in c.pressure_probes.iter().zip(&peaks) {
+        pk.insert(pr.name.clone(), json!(v));
+    }
+    m.insert("probe_peaks".into(), Value::Object(pk));
+    out.figures.push((
+        "front.svg".into(),
+        series_figure(
+            "Dam break: surge front",
+            "T = n t sqrt(g/a)",
+            "Z = x_f / a",
+            &front,
+            fe.shift,
+            &ref_front,
+            "Martin & Moyce 1952, Table 2 (n^2 = 2)",
+        ),
+    ));
+    out.figures.push((
+        "column.svg".into(),
+        series_figure(
+            "Dam break: residual column",
+            "tau = t sqrt(g/a)",
+            "H = eta / (n^2 a)",
+            &column,
+            ce.shift,
+            &ref_column,
+            "Martin & Moyce 1952, Table 6 (n^2 = 2)",
+        ),
+    ));
+    let pmax = RHO * G * c.column_height;
+    for (k, s) in snaps.iter().enumerate() {
+        let name = format!("snapshot_T{}.svg", fmt_t(targets[k]));
+        out.figures.push((
+            name,
+            plot::particles_coloured(
+                &format!(
+                    "Dam break at T = {:.2} (t = {:.4} s): pressure",
+                    s.big_t,
+                    s.big_t / c.big_t(1.0)
+                ),
+                &s.points,
+                &s.walls,
+                0.0,
+                pmax,
+                "pressure (Pa)",
+            ),
+        ));
+    }
+    out
+}
+
+fn fmt_t(t: f64) -> String {
+    if t.fract() == 0.0 {
+        format!("{}", t as i64)
+    } else {
+        format!("{t}")
+    }
+}
+
+fn series_figure(
+    title: &str,
+    xl: &str,
+    yl: &str,
+    sim: &[(f64, f64)],
+    shift: Option<f64>,
+    reference: &[(f64, f64)],
+    ref_label: &str,
+) -> String {
+    let mut lines = vec![("MPS (raw)".to_string(), sim.to_vec())];
+    if let Some(dt) = shift {
+        lines.push((
+            format!("MPS shifted by {dt:+.3}"),
+            sim.iter().map(|&(x, y)| (x - dt, y)).collect(),
+        ));
+    }
+    plot::lines_over_points(title, xl, yl, &lines, (ref_label, reference))
+}

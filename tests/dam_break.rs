@@ -1,0 +1,122 @@
+//! Dam break: the front filter, the nondimensionalisation against the
+//! reference files' conventions, the error metric, a short whole run and the
+//! VTU frames.
+
+use std::path::Path;
+
+use mpsbench::config::RunConfig;
+use mpsbench::neighbors::{CellList, NeighborList};
+use mpsbench::particles::Kind;
+use mpsbench::reference::{self, MM52_COLUMN, MM52_COLUMN_TABLE6, MM52_FRONT, MM52_FRONT_TABLE2};
+use mpsbench::run::{run, RunOptions};
+use mpsbench::scenes::dam_break::{interpolate, main_cluster, series_error, DamBreakConfig};
+use mpsbench::vtu;
+
+#[test]
+fn front_filter_ignores_an_isolated_particle_far_ahead() {
+    let l0 = 0.01;
+    let mut pos: Vec<[f64; 2]> = (0..10)
+        .flat_map(|i| (0..5).map(move |j| [i as f64 * l0, j as f64 * l0]))
+        .collect();
+    pos.push([0.5, 0.0]); // a stray particle 40 l0 ahead of the front
+    let kind = vec![Kind::Fluid; pos.len()];
+    let mut cells = CellList::default();
+    cells.build(&pos, 2.0 * l0);
+    let mut nbr = NeighborList::default();
+    nbr.build(&cells, &pos, 2.0 * l0, |_| true);
+    let cluster = main_cluster(&pos, &kind, &nbr, 1.5 * l0);
+    assert!(
+        !cluster[pos.len() - 1],
+        "the stray particle is not in the main cluster"
+    );
+    assert_eq!(cluster.iter().filter(|c| **c).count(), 50);
+    let xf = pos
+        .iter()
+        .zip(&cluster)
+        .filter(|(_, c)| **c)
+        .map(|(p, _)| p[0])
+        .fold(0.0, f64::max);
+    assert!((xf - 9.0 * l0).abs() < 1e-12);
+}
+
+#[test]
+fn nondimensionalisation_matches_the_reference_files() {
+    // Files: T = n t sqrt(g/a) (= t sqrt(2g/a) for n^2 = 2), tau = t sqrt(g/a).
+    let c = DamBreakConfig::default();
+    assert!((c.n2() - 2.0).abs() < 1e-12);
+    let (g, a, t): (f64, f64, f64) = (9.81, 0.05715, 0.1);
+    assert!((c.big_t(t) - t * (2.0 * g / a).sqrt()).abs() < 1e-12);
+    assert!((c.tau(t) - t * (g / a).sqrt()).abs() < 1e-12);
+    // a = 2.25 in of the Table 2 series.
+    assert!((c.column_width - 2.25 * 0.0254).abs() < 1e-12);
+    let front = reference::series(MM52_FRONT, MM52_FRONT_TABLE2, "T", "Z");
+    assert_eq!(front.len(), 15);
+    assert_eq!(front[0], (0.41, 1.11));
+    let col = reference::series(MM52_COLUMN, MM52_COLUMN_TABLE6, "tau", "H");
+    assert_eq!(col[0], (0.56, 0.94));
+    assert!(front.windows(2).all(|w| w[0].0 < w[1].0) && col.windows(2).all(|w| w[0].0 < w[1].0));
+}
+
+#[test]
+fn the_error_metric_finds_a_known_shift() {
+    // A simulated front that is the reference moved 0.2 earlier in T.
+    let reference = vec![(1.0, 1.5), (2.0, 2.0), (3.0, 3.0)];
+    let sim: Vec<(f64, f64)> = (0..400)
+        .map(|k| k as f64 * 0.01)
+        .map(|t| (t, interp_ref(&reference, t + 0.2)))
+        .collect();
+    let e = series_error(&sim, &reference, |_, _| true);
+    assert!(e.rmse.unwrap() > 0.05);
+    assert!(e.rmse_shifted.unwrap() < 1e-9, "{e:?}");
+    assert!((e.shift.unwrap() + 0.2).abs() < 1e-9);
+    assert_eq!(e.points_used, vec![1.0, 2.0, 3.0]);
+}
+
+fn interp_ref(r: &[(f64, f64)], t: f64) -> f64 {
+    interpolate(r, t.clamp(r[0].0, r[r.len() - 1].0)).unwrap()
+}
+
+#[test]
+fn short_dam_break_runs_and_writes_frames() {
+    let sets: Vec<String> = ["a_over_l0=10", "t_end=0.08", "snapshot_times=[1.0]"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let cfg = RunConfig::load(Path::new("benchmarks/dam_break.toml"), None, &sets).unwrap();
+    let out = run(
+        &cfg,
+        RunOptions {
+            threads: Some(2),
+            frames: 3,
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(out.divergence.is_none(), "{:?}", out.divergence);
+    let m = out.metrics();
+    // By T = 1.5 (t = 0.08 s) the front has moved but not reached the wall.
+    let z = out.timeseries.rows.last().unwrap()[5];
+    assert!(z > 1.1 && z < 3.0, "front Z = {z}");
+    assert!(m["front_rmse_z"].as_f64().is_some());
+    assert!(m["probe_peaks"]["P1"].as_f64().is_some());
+    assert!(out.figures.iter().any(|f| f.0 == "snapshot_T1.svg"));
+    assert_eq!(out.frames.len(), 3);
+    // The last frame round-trips through the VTU writer.
+    let f = &out.frames[2];
+    let back = vtu::read_vtu(&vtu::vtu(f)).expect("parses");
+    assert_eq!(back.points, f.pos.len());
+    assert_eq!(back.arrays["position"].len(), 3 * f.pos.len());
+    assert_eq!(back.arrays["velocity"].len(), 3 * f.pos.len());
+    for name in ["pressure", "number_density", "kind", "surface"] {
+        assert_eq!(back.arrays[name].len(), f.pos.len(), "{name}");
+    }
+    let i = f
+        .pressure
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap()
+        .0;
+    assert!((back.arrays["pressure"][i] - f.pressure[i]).abs() <= 1e-12 * f.pressure[i].abs());
+    assert_eq!(back.arrays["position"][3 * i], f.pos[i][0]);
+}
