@@ -21,6 +21,7 @@
 pub mod boundary;
 pub mod config;
 pub mod diagnostics;
+pub mod harness;
 pub mod kernel;
 pub mod math;
 pub mod neighbors;

@@ -52,6 +52,45 @@ enum Command {
         #[arg(long, value_name = "N", default_value_t = 0)]
         frames: usize,
     },
+    /// Run a sweep: every run of SWEEP.toml into DIR/runs/<id>/, in parallel,
+    /// skipping runs already complete (run it again to resume).
+    ///
+    /// Each run's id is a stable hash of its resolved configuration. Results
+    /// are written atomically, so a killed sweep leaves no half-valid run.
+    Sweep {
+        /// Sweep file, e.g. variants/sweeps/quick.toml.
+        sweep: PathBuf,
+        /// Results folder (shared by all shards).
+        #[arg(long)]
+        out: PathBuf,
+        /// Runs at the same time (default 1); threads per run = cores / jobs.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Run only the K-th of N deterministic slices, e.g. --shard 2/4.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// List the runs (id, scene, axis values) and exit without running.
+        #[arg(long)]
+        dry_run: bool,
+    },
+    /// Write DIR/results.csv and DIR/report.md (with SVG figures) from the
+    /// result folders of a sweep; never re-runs physics.
+    Report {
+        /// The --out folder of `mpsbench sweep`.
+        dir: PathBuf,
+    },
+    /// Write an sbatch job-array script running a sweep in N shards into DIR.
+    Slurm {
+        sweep: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Number of shards (array tasks).
+        #[arg(long)]
+        shards: usize,
+        /// CPUs per array task.
+        #[arg(long, default_value_t = 4)]
+        cpus: usize,
+    },
     /// Print a markdown table of metrics from result folders written by `run`.
     Table {
         /// Result folders (each holding a metrics.json).
@@ -84,6 +123,30 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Command::Sweep {
+            sweep,
+            out,
+            jobs,
+            shard,
+            dry_run,
+        } => report_err(sweep_cmd(sweep, out, jobs, shard, dry_run)),
+        Command::Report { dir } => report_err(
+            mpsbench::harness::report::write_report(&dir)
+                .map(|_| {
+                    println!(
+                        "wrote {} and {}",
+                        dir.join("results.csv").display(),
+                        dir.join("report.md").display()
+                    )
+                })
+                .map_err(anyhow::Error::from),
+        ),
+        Command::Slurm {
+            sweep,
+            out,
+            shards,
+            cpus,
+        } => report_err(slurm_cmd(sweep, out, shards, cpus)),
         Command::Table { dirs, keys } => match output::markdown_table(&dirs, &keys) {
             Ok(t) => {
                 print!("{t}");
@@ -137,5 +200,136 @@ fn run_cmd(
     };
     println!("{}", result.summary(headline));
     println!("results in {}", out.display());
+    Ok(())
+}
+
+fn report_err(r: anyhow::Result<()>) -> ExitCode {
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
+    let bad = || anyhow::anyhow!("--shard {s}: expected K/N with 1 <= K <= N, e.g. --shard 2/4");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    anyhow::ensure!(k >= 1 && k <= n, bad());
+    Ok((k, n))
+}
+
+fn sweep_cmd(
+    sweep: PathBuf,
+    out: PathBuf,
+    jobs: usize,
+    shard: Option<String>,
+    dry_run: bool,
+) -> anyhow::Result<()> {
+    use mpsbench::harness::{runner, sweep::SweepFile};
+    anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+    let shard = shard.as_deref().map(parse_shard).transpose()?;
+    let file = SweepFile::read(&sweep)?;
+    let plan = file.expand(&sweep)?;
+    if dry_run {
+        for r in &plan.runs {
+            let point: Vec<String> = r.point.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            println!("{} {} {}", r.id, r.config.scene.name(), point.join(" "));
+        }
+        println!("{} runs", plan.runs.len());
+        return Ok(());
+    }
+    std::fs::create_dir_all(&out)?;
+    let listing: Vec<serde_json::Value> = plan
+        .runs
+        .iter()
+        .map(|r| serde_json::json!({"id": r.id, "scene": r.config.scene.name(), "point": r.point.iter().map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or_default())).collect::<serde_json::Map<_, _>>()}))
+        .collect();
+    let plan_json = serde_json::json!({"sweep": sweep.display().to_string(), "axes": plan.axes, "runs": listing});
+    let tmp = out.join(".sweep.json.tmp");
+    std::fs::write(&tmp, format!("{plan_json:#}\n"))?;
+    std::fs::rename(&tmp, out.join("sweep.json"))?;
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let bar = if std::io::stderr().is_terminal() {
+        ProgressBar::new(0)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "[{elapsed_precise}] {bar:40} {pos}/{len} runs {msg} (ETA {eta})",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let state = std::sync::Mutex::new((0usize, 0usize, 0usize)); // running, diverged, failed
+    let events = |e: runner::SweepEvent| {
+        let mut s = state.lock().unwrap_or_else(|p| p.into_inner());
+        match e {
+            runner::SweepEvent::Planned { to_run, skipped } => {
+                bar.set_length(to_run as u64);
+                if !bar.is_hidden() {
+                    bar.println(format!("{to_run} runs to do, {skipped} already complete"));
+                }
+            }
+            runner::SweepEvent::Started { .. } => s.0 += 1,
+            runner::SweepEvent::Finished { diverged, .. } => {
+                s.0 -= 1;
+                s.1 += usize::from(diverged);
+                bar.inc(1);
+            }
+            runner::SweepEvent::Failed { id, error } => {
+                s.0 -= 1;
+                s.2 += 1;
+                bar.inc(1);
+                bar.println(format!("run {id} failed: {error}"));
+            }
+        }
+        bar.set_message(format!(
+            "(running {}, diverged {}, failed {})",
+            s.0, s.1, s.2
+        ));
+    };
+    let summary = runner::run_sweep(
+        &plan,
+        &out,
+        runner::SweepOptions { jobs, cores, shard },
+        &events,
+    )?;
+    bar.finish_and_clear();
+    println!(
+        "sweep {}: {} runs done ({} diverged, {} failed), {} already complete; results in {}",
+        sweep.display(),
+        summary.ran,
+        summary.diverged,
+        summary.failed,
+        summary.skipped,
+        out.display()
+    );
+    anyhow::ensure!(summary.failed == 0, "{} runs failed", summary.failed);
+    Ok(())
+}
+
+fn slurm_cmd(sweep: PathBuf, out: PathBuf, shards: usize, cpus: usize) -> anyhow::Result<()> {
+    use mpsbench::harness::{runner, sweep::SweepFile};
+    anyhow::ensure!(
+        shards >= 1 && cpus >= 1,
+        "--shards and --cpus must be at least 1"
+    );
+    // Refuse a bad sweep now rather than on the cluster.
+    let plan = SweepFile::read(&sweep)?.expand(&sweep)?;
+    std::fs::create_dir_all(&out)?;
+    let script = out.join("sweep.sbatch");
+    std::fs::write(&script, runner::slurm_script(&sweep, &out, shards, cpus))?;
+    println!(
+        "wrote {} ({} runs in {} shards). Submit with:\n  sbatch {}\nthen, when all tasks are done:\n  mpsbench report {}",
+        script.display(), plan.runs.len(), shards, script.display(), out.display()
+    );
     Ok(())
 }

@@ -238,3 +238,132 @@ pub fn particles_coloured(
     }
     svg
 }
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+/// Error against cost: every run a point, the Pareto front joined by a line
+/// and labelled.
+pub fn pareto_scatter(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    points: &[(f64, f64)],
+    front: &[usize],
+    labels: &[String],
+) -> String {
+    let mut svg = String::new();
+    {
+        let (x0, x1) = range(points.iter().map(|p| p.0));
+        let (y0, y1) = range(points.iter().map(|p| p.1));
+        let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        if let Ok(mut chart) = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .draw();
+            let _ = chart.draw_series(
+                points
+                    .iter()
+                    .map(|&p| Circle::new(p, 4, PALETTE[0].mix(0.6).filled())),
+            );
+            let mut f: Vec<(f64, f64)> = front.iter().map(|&i| points[i]).collect();
+            f.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if let Ok(s) = chart.draw_series(LineSeries::new(
+                f.iter().copied(),
+                PALETTE[3].stroke_width(2),
+            )) {
+                s.label("Pareto front")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PALETTE[3]));
+            }
+            let _ = chart.draw_series(front.iter().map(|&i| {
+                EmptyElement::at(points[i])
+                    + Circle::new((0, 0), 5, PALETTE[3].filled())
+                    + Text::new(labels[i].clone(), (6, -12), ("sans-serif", 11))
+            }));
+            let _ = chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw();
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+/// A metric against a categorical axis, one colour per group (the values of
+/// another axis), points of a group slightly offset so they do not overlap.
+pub fn categorical_scatter(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    categories: &[String],
+    groups: &[(String, Vec<(usize, f64)>)],
+) -> String {
+    let mut svg = String::new();
+    {
+        let (y0, y1) = range(groups.iter().flat_map(|g| g.1.iter().map(|p| p.1)));
+        let n = categories.len().max(1);
+        let root = SVGBackend::with_string(&mut svg, (800, 500)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        if let Ok(mut chart) = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(-0.5..(n as f64 - 0.5), y0..y1)
+        {
+            let cats = categories.to_vec();
+            let _ = chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .x_labels(n)
+                .x_label_formatter(&|x: &f64| {
+                    let i = x.round();
+                    if (x - i).abs() < 1e-6 && i >= 0.0 {
+                        cats.get(i as usize).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                })
+                .draw();
+            let ng = groups.len().max(1) as f64;
+            for (k, (name, pts)) in groups.iter().enumerate() {
+                let colour = PALETTE[k % PALETTE.len()];
+                let dx = 0.3 * ((k as f64 + 0.5) / ng - 0.5);
+                if let Ok(s) = chart.draw_series(
+                    pts.iter()
+                        .map(|&(x, y)| Circle::new((x as f64 + dx, y), 5, colour.filled())),
+                ) {
+                    s.label(name.as_str())
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 5, colour.filled()));
+                }
+            }
+            let _ = chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw();
+        }
+        let _ = root.present();
+    }
+    svg
+}

@@ -1,0 +1,329 @@
+//! `mpsbench report DIR`: reads the result folders of a sweep (never
+//! re-runs physics) and writes `DIR/results.csv` and `DIR/report.md` with
+//! SVG figures: error against run time with the Pareto front, the headline
+//! metric against each axis, the best run per scene and metric, and the
+//! diverged runs.
+
+use std::collections::BTreeSet;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value};
+
+use crate::output::{read_metrics, OutputError};
+use crate::plot;
+
+/// One run's record as found on disk.
+#[derive(Clone, Debug)]
+pub struct RunRecord {
+    pub id: String,
+    pub scene: String,
+    pub point: Map<String, Value>,
+    /// Metrics flattened one level (`probe_peaks.P1`, `warnings.speed`).
+    pub metrics: Map<String, Value>,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Reads every complete run under `dir/runs/`, sorted by scene then id.
+pub fn read_runs(dir: &Path) -> Result<Vec<RunRecord>, OutputError> {
+    let runs = dir.join("runs");
+    let mut out = Vec::new();
+    let mut entries: Vec<PathBuf> = fs::read_dir(&runs)
+        .map_err(io(&runs))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("metrics.json").is_file())
+        .collect();
+    entries.sort();
+    for d in entries {
+        let raw = read_metrics(&d)?;
+        let mut metrics = Map::new();
+        for (k, v) in raw {
+            match v {
+                Value::Object(inner) => {
+                    for (ik, iv) in inner {
+                        if !iv.is_object() && !iv.is_array() {
+                            metrics.insert(format!("{k}.{ik}"), iv);
+                        }
+                    }
+                }
+                Value::Array(_) => {}
+                v => {
+                    metrics.insert(k, v);
+                }
+            }
+        }
+        let point = fs::read_to_string(d.join("point.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+            .and_then(|v| v.get("point").and_then(|p| p.as_object().cloned()))
+            .unwrap_or_default();
+        out.push(RunRecord {
+            id: d
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            scene: metrics
+                .get("scene")
+                .and_then(|s| s.as_str())
+                .unwrap_or("?")
+                .to_string(),
+            point,
+            metrics,
+        });
+    }
+    out.sort_by(|a, b| (&a.scene, &a.id).cmp(&(&b.scene, &b.id)));
+    Ok(out)
+}
+
+/// Columns that change from one run of the same configuration to the next.
+pub const TIMING_COLUMNS: &[&str] = &[
+    "wall_seconds",
+    "particle_steps_per_second",
+    "provenance.date_utc",
+    "provenance.git_commit",
+    "provenance.cores",
+    "provenance.threads",
+    "threads",
+];
+
+fn cell(v: Option<&Value>) -> String {
+    match v {
+        None | Some(Value::Null) => String::new(),
+        Some(Value::String(s)) => s.clone(),
+        Some(v) => v.to_string(),
+    }
+}
+
+/// `results.csv`: one row per run, every axis value and every metric.
+pub fn results_csv(runs: &[RunRecord]) -> String {
+    let axes: BTreeSet<&String> = runs.iter().flat_map(|r| r.point.keys()).collect();
+    let metrics: BTreeSet<&String> = runs.iter().flat_map(|r| r.metrics.keys()).collect();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["id".to_string(), "scene".to_string()];
+    header.extend(axes.iter().map(|a| format!("axis.{a}")));
+    header.extend(metrics.iter().map(|m| m.to_string()));
+    let _ = w.write_record(&header);
+    for r in runs {
+        let mut row = vec![r.id.clone(), r.scene.clone()];
+        row.extend(axes.iter().map(|a| cell(r.point.get(*a))));
+        row.extend(metrics.iter().map(|m| cell(r.metrics.get(*m))));
+        let _ = w.write_record(&row);
+    }
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+}
+
+/// The metric a scene is judged by first, and the others of its table.
+fn scene_metrics(scene: &str) -> (&'static str, &'static [&'static str]) {
+    match scene {
+        "tank" => (
+            "pressure_l2_rel",
+            &[
+                "pressure_l2_rel",
+                "pressure_noise_rel",
+                "max_speed",
+                "pressure_linf_rel",
+            ],
+        ),
+        "dam_break" => (
+            "front_rmse_z_shifted",
+            &[
+                "front_rmse_z_shifted",
+                "front_rmse_z",
+                "column_rmse_h_shifted",
+                "column_rmse_h",
+            ],
+        ),
+        _ => ("steps", &[]),
+    }
+}
+
+fn num(r: &RunRecord, k: &str) -> Option<f64> {
+    r.metrics.get(k).and_then(|v| v.as_f64())
+}
+
+fn label(r: &RunRecord) -> String {
+    if r.point.is_empty() {
+        return r.id.clone();
+    }
+    r.point
+        .iter()
+        .map(|(k, v)| format!("{k}={}", cell(Some(v))))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Indices of the Pareto-optimal points (lower x and lower y are better).
+pub fn pareto(points: &[(f64, f64)]) -> Vec<usize> {
+    (0..points.len())
+        .filter(|&i| {
+            !(0..points.len()).any(|j| {
+                j != i
+                    && points[j].0 <= points[i].0
+                    && points[j].1 <= points[i].1
+                    && (points[j].0 < points[i].0 || points[j].1 < points[i].1)
+            })
+        })
+        .collect()
+}
+
+/// Writes `results.csv`, `report.md` and the figures into `dir`.
+pub fn write_report(dir: &Path) -> Result<String, OutputError> {
+    let runs = read_runs(dir)?;
+    let w = |name: &str, text: &str| -> Result<(), OutputError> {
+        let p = dir.join(name);
+        let tmp = dir.join(format!(".{name}.tmp"));
+        fs::write(&tmp, text).map_err(io(&tmp))?;
+        fs::rename(&tmp, &p).map_err(io(&p))
+    };
+    w("results.csv", &results_csv(&runs))?;
+    let mut md = format!(
+        "# Sweep report\n\nGenerated by `mpsbench report {}` from {} result folders under `runs/` \
+         (no physics is re-run). Every number below is read from a run's `metrics.json`; \
+         `results.csv` has all of them.\n",
+        dir.display(),
+        runs.len()
+    );
+    let scenes: BTreeSet<&str> = runs.iter().map(|r| r.scene.as_str()).collect();
+    for scene in scenes {
+        let rs: Vec<&RunRecord> = runs.iter().filter(|r| r.scene == scene).collect();
+        let (head, table) = scene_metrics(scene);
+        let ok: Vec<&RunRecord> = rs
+            .iter()
+            .copied()
+            .filter(|r| num(r, head).is_some())
+            .collect();
+        md.push_str(&format!("\n## {scene} ({} runs)\n\n", rs.len()));
+        // Error against run time, with the Pareto front.
+        let pts: Vec<(f64, f64)> = ok
+            .iter()
+            .map(|r| {
+                (
+                    num(r, "wall_seconds").unwrap_or(0.0),
+                    num(r, head).unwrap_or(0.0),
+                )
+            })
+            .collect();
+        let front = pareto(&pts);
+        let labels: Vec<String> = ok.iter().map(|r| label(r)).collect();
+        let fig = format!("{scene}_pareto.svg");
+        w(
+            &fig,
+            &plot::pareto_scatter(
+                &format!("{scene}: {head} against run time"),
+                "wall time (s)",
+                head,
+                &pts,
+                &front,
+                &labels,
+            ),
+        )?;
+        md.push_str(&format!("![{head} against run time]({fig})\n\nPareto front ({head} against wall time, lower is better on both):\n\n| run | {head} | wall s |\n|---|---|---|\n"));
+        let mut f = front.clone();
+        f.sort_by(|&a, &b| pts[a].0.total_cmp(&pts[b].0));
+        for i in f {
+            md.push_str(&format!(
+                "| {} | {:.4} | {:.1} |\n",
+                labels[i], pts[i].1, pts[i].0
+            ));
+        }
+        // Headline metric against each axis, one colour per value of another axis.
+        let axes: Vec<String> = {
+            let mut a: Vec<String> = Vec::new();
+            for r in &rs {
+                for k in r.point.keys() {
+                    if !a.contains(k) {
+                        a.push(k.clone());
+                    }
+                }
+            }
+            a
+        };
+        for (ai, axis) in axes.iter().enumerate() {
+            let cats: Vec<String> = {
+                let mut c: Vec<String> = Vec::new();
+                for r in &ok {
+                    let v = cell(r.point.get(axis));
+                    if !c.contains(&v) {
+                        c.push(v);
+                    }
+                }
+                c
+            };
+            let colour_axis = axes
+                .iter()
+                .enumerate()
+                .find(|(j, _)| *j != ai)
+                .map(|(_, a)| a.clone());
+            let mut groups: Vec<(String, Vec<(usize, f64)>)> = Vec::new();
+            for r in &ok {
+                let g = colour_axis
+                    .as_ref()
+                    .map(|c| format!("{c}={}", cell(r.point.get(c))))
+                    .unwrap_or_else(|| "runs".into());
+                let x = cats
+                    .iter()
+                    .position(|c| *c == cell(r.point.get(axis)))
+                    .unwrap_or(0);
+                let y = num(r, head).unwrap_or(0.0);
+                match groups.iter_mut().find(|(n, _)| *n == g) {
+                    Some((_, v)) => v.push((x, y)),
+                    None => groups.push((g, vec![(x, y)])),
+                }
+            }
+            let fig = format!("{scene}_{head}_by_{axis}.svg");
+            w(
+                &fig,
+                &plot::categorical_scatter(
+                    &format!("{scene}: {head} by {axis}"),
+                    axis,
+                    head,
+                    &cats,
+                    &groups,
+                ),
+            )?;
+            md.push_str(&format!("\n![{head} by {axis}]({fig})\n"));
+        }
+        // Best run per metric.
+        md.push_str("\nBest run per metric (smallest absolute value among runs that did not diverge):\n\n| metric | best run | value |\n|---|---|---|\n");
+        for m in table {
+            if let Some(b) = ok.iter().filter(|r| num(r, m).is_some()).min_by(|a, b| {
+                num(a, m)
+                    .unwrap_or(0.0)
+                    .abs()
+                    .total_cmp(&num(b, m).unwrap_or(0.0).abs())
+            }) {
+                md.push_str(&format!(
+                    "| {m} | {} | {:.4} |\n",
+                    label(b),
+                    num(b, m).unwrap_or(f64::NAN)
+                ));
+            }
+        }
+        // Diverged runs.
+        let div: Vec<&&RunRecord> = rs
+            .iter()
+            .filter(|r| r.metrics.get("diverged") == Some(&Value::Bool(true)))
+            .collect();
+        md.push_str(&format!("\nDiverged runs: {}\n", div.len()));
+        if !div.is_empty() {
+            md.push_str("\n| run | reason | step | t (s) |\n|---|---|---|---|\n");
+            for r in div {
+                md.push_str(&format!(
+                    "| {} | {} | {} | {} |\n",
+                    label(r),
+                    cell(r.metrics.get("diverged_reason")),
+                    cell(r.metrics.get("diverged_step")),
+                    cell(r.metrics.get("diverged_time"))
+                ));
+            }
+        }
+    }
+    w("report.md", &md)?;
+    Ok(md)
+}

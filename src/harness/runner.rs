@@ -1,0 +1,191 @@
+//! Running a sweep: runs in parallel with a thread budget each, one result
+//! folder per run under `DIR/runs/<id>/` (written atomically by
+//! [`crate::output::write_run`]), completed runs skipped (resume), and a
+//! deterministic shard of the plan when asked.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde_json::json;
+
+use super::sweep::{shard, Plan, PlannedRun};
+use crate::output::{self, OutputError};
+use crate::run::{run, RunOptions};
+
+/// How to run a sweep.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepOptions {
+    /// Runs at the same time.
+    pub jobs: usize,
+    /// Cores to share among the jobs (threads per run = max(1, cores / jobs)).
+    pub cores: usize,
+    /// `Some((k, n))`: only the k-th of n slices (1-based).
+    pub shard: Option<(usize, usize)>,
+}
+
+/// What the runner reports while it works.
+#[derive(Clone, Debug)]
+pub enum SweepEvent {
+    /// The work of this invocation: runs to do, and runs already complete.
+    Planned {
+        to_run: usize,
+        skipped: usize,
+    },
+    Started {
+        id: String,
+    },
+    Finished {
+        id: String,
+        diverged: bool,
+        seconds: f64,
+    },
+    Failed {
+        id: String,
+        error: String,
+    },
+}
+
+/// Totals of one invocation.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SweepSummary {
+    pub ran: usize,
+    pub skipped: usize,
+    pub diverged: usize,
+    pub failed: usize,
+}
+
+/// The result folder of a run.
+pub fn run_dir(out: &Path, id: &str) -> PathBuf {
+    out.join("runs").join(id)
+}
+
+/// Whether a run's results are complete (its folder is renamed into place
+/// only after every file was written).
+pub fn is_complete(out: &Path, id: &str) -> bool {
+    run_dir(out, id).join("metrics.json").is_file()
+}
+
+/// Runs the plan (or its shard) into `out`, skipping completed runs.
+pub fn run_sweep(
+    plan: &Plan,
+    out: &Path,
+    opts: SweepOptions,
+    events: &(dyn Fn(SweepEvent) + Sync),
+) -> Result<SweepSummary, OutputError> {
+    let jobs = opts.jobs.max(1);
+    let threads = (opts.cores / jobs).max(1);
+    let mine: Vec<&PlannedRun> = match opts.shard {
+        Some((k, n)) => shard(&plan.runs, k, n),
+        None => plan.runs.iter().collect(),
+    };
+    std::fs::create_dir_all(out.join("runs")).map_err(|source| OutputError::Io {
+        path: out.into(),
+        source,
+    })?;
+    let todo: Vec<&PlannedRun> = mine
+        .iter()
+        .copied()
+        .filter(|r| !is_complete(out, &r.id))
+        .collect();
+    let skipped = mine.len() - todo.len();
+    events(SweepEvent::Planned {
+        to_run: todo.len(),
+        skipped,
+    });
+    let (diverged, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| OutputError::Format {
+            path: out.into(),
+            message: e.to_string(),
+        })?;
+    pool.install(|| {
+        todo.par_iter().with_max_len(1).for_each(|r| {
+            events(SweepEvent::Started { id: r.id.clone() });
+            let start = Instant::now();
+            let result = run(
+                &r.config,
+                RunOptions {
+                    threads: Some(threads),
+                    frames: 0,
+                },
+                &mut |_| {},
+            )
+            .map_err(|e| e.to_string())
+            .and_then(|mut o| {
+                let point: serde_json::Map<String, serde_json::Value> = r
+                    .point
+                    .iter()
+                    .map(|(k, v)| {
+                        (
+                            k.clone(),
+                            serde_json::to_value(v).unwrap_or(serde_json::Value::Null),
+                        )
+                    })
+                    .collect();
+                let info = json!({
+                    "id": r.id,
+                    "scene_file": r.scene_file.display().to_string(),
+                    "point": point,
+                });
+                o.figures
+                    .push(("point.json".into(), format!("{:#}\n", info)));
+                o.run_metrics.insert("run_id".into(), json!(r.id));
+                o.run_metrics
+                    .insert("provenance".into(), super::provenance(&r.id, threads));
+                output::write_run(&run_dir(out, &r.id), &r.config, &o)
+                    .map_err(|e| e.to_string())?;
+                Ok(o.divergence.is_some())
+            });
+            match result {
+                Ok(d) => {
+                    if d {
+                        diverged.fetch_add(1, Ordering::Relaxed);
+                    }
+                    events(SweepEvent::Finished {
+                        id: r.id.clone(),
+                        diverged: d,
+                        seconds: start.elapsed().as_secs_f64(),
+                    });
+                }
+                Err(error) => {
+                    failed.fetch_add(1, Ordering::Relaxed);
+                    events(SweepEvent::Failed {
+                        id: r.id.clone(),
+                        error,
+                    });
+                }
+            }
+        })
+    });
+    Ok(SweepSummary {
+        ran: todo.len(),
+        skipped,
+        diverged: diverged.into_inner(),
+        failed: failed.into_inner(),
+    })
+}
+
+/// An sbatch job-array script that runs shard `$SLURM_ARRAY_TASK_ID` of `n`
+/// of the sweep into `out` (all shards share the folder; `report` merges).
+pub fn slurm_script(sweep: &Path, out: &Path, n: usize, cores: usize) -> String {
+    format!(
+        "#!/bin/bash\n\
+         # Generated by mpsbench {version}: one array task per shard of {sweep}.\n\
+         # Submit with: sbatch {script}\n\
+         # Then, when all tasks are done: mpsbench report {out}\n\
+         #SBATCH --job-name=mpsbench-sweep\n\
+         #SBATCH --array=1-{n}\n\
+         #SBATCH --cpus-per-task={cores}\n\
+         #SBATCH --output={out}/slurm-%A_%a.log\n\
+         set -euo pipefail\n\
+         mpsbench sweep {sweep} --out {out} --jobs 1 --shard ${{SLURM_ARRAY_TASK_ID}}/{n}\n",
+        version = env!("CARGO_PKG_VERSION"),
+        sweep = sweep.display(),
+        out = out.display(),
+        script = out.join("sweep.sbatch").display(),
+    )
+}

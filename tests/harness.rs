@@ -1,0 +1,217 @@
+//! The sweep harness: expansion (zip, exclude), stable run ids, shards,
+//! bad sweep files, and kill-then-resume ending with the same results as an
+//! uninterrupted sweep.
+
+use std::collections::HashSet;
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use mpsbench::harness::report::TIMING_COLUMNS;
+use mpsbench::harness::sweep::{shard, Plan, SweepFile};
+
+fn plan(path: &str) -> Plan {
+    SweepFile::read(Path::new(path))
+        .unwrap()
+        .expand(Path::new(path))
+        .unwrap()
+}
+
+#[test]
+fn expansion_applies_zip_and_exclude() {
+    let p = plan("tests/fixtures/sweeps/small.toml");
+    assert_eq!(p.runs.len(), 6);
+    for r in &p.runs {
+        let get = |k: &str| {
+            r.point
+                .iter()
+                .find(|(pk, _)| pk == k)
+                .map(|(_, v)| v.to_string())
+                .unwrap()
+        };
+        assert!(
+            !(get("kernel") == "\"standard\"" && get("beta") == "0.9"),
+            "excluded run present"
+        );
+        // The zip keys move together.
+        assert_eq!(get("re_n"), get("re_grad"));
+        assert_eq!(r.config.variant.re_n, r.config.variant.re_grad);
+    }
+    let ids: HashSet<&String> = p.runs.iter().map(|r| &r.id).collect();
+    assert_eq!(ids.len(), 6, "ids are distinct");
+}
+
+#[test]
+fn run_ids_do_not_depend_on_key_order() {
+    let a: HashSet<String> = plan("tests/fixtures/sweeps/small.toml")
+        .runs
+        .into_iter()
+        .map(|r| r.id)
+        .collect();
+    let b: HashSet<String> = plan("tests/fixtures/sweeps/small_reordered.toml")
+        .runs
+        .into_iter()
+        .map(|r| r.id)
+        .collect();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn shards_partition_the_plan() {
+    let p = plan("tests/fixtures/sweeps/small.toml");
+    for n in 1..=7 {
+        let mut seen = Vec::new();
+        for k in 1..=n {
+            seen.extend(shard(&p.runs, k, n).into_iter().map(|r| r.id.clone()));
+        }
+        seen.sort();
+        let mut all: Vec<String> = p.runs.iter().map(|r| r.id.clone()).collect();
+        all.sort();
+        assert_eq!(seen, all, "n = {n}: each run exactly once");
+    }
+}
+
+#[test]
+fn bad_sweep_files_name_the_key() {
+    let mut files: Vec<_> = std::fs::read_dir("tests/fixtures/sweeps/bad")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(files.len() >= 6);
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let expect = text
+            .lines()
+            .find_map(|l| l.strip_prefix("# expect: "))
+            .unwrap()
+            .trim()
+            .to_string();
+        let err = SweepFile::read(&f)
+            .and_then(|s| s.expand(&f))
+            .expect_err("must be refused")
+            .to_string();
+        assert!(
+            err.contains(&expect),
+            "{}: {err}\nlacks: {expect}",
+            f.display()
+        );
+        assert!(
+            err.contains(&f.display().to_string()),
+            "{}: error does not name the file",
+            f.display()
+        );
+    }
+}
+
+fn mpsbench() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mpsbench"))
+}
+
+/// results.csv without the columns that legitimately change between runs.
+fn stable_results(dir: &Path) -> Vec<Vec<String>> {
+    let st = mpsbench().arg("report").arg(dir).output().unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let mut rd = csv::Reader::from_path(dir.join("results.csv")).unwrap();
+    let header: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| !TIMING_COLUMNS.contains(&header[i].as_str()))
+        .collect();
+    let mut rows = vec![keep.iter().map(|&i| header[i].clone()).collect::<Vec<_>>()];
+    for r in rd.records() {
+        let r = r.unwrap();
+        rows.push(keep.iter().map(|&i| r[i].to_string()).collect());
+    }
+    rows
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (killed, whole) = (tmp.path().join("killed"), tmp.path().join("whole"));
+    let sweep = "tests/fixtures/sweeps/small.toml";
+    let mut child = mpsbench()
+        .args(["sweep", sweep, "--jobs", "1", "--out"])
+        .arg(&killed)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill it as soon as the first run is complete (or give up after 60 s).
+    let start = Instant::now();
+    let complete = |d: &Path| {
+        std::fs::read_dir(d.join("runs"))
+            .map(|it| {
+                it.filter_map(|e| e.ok())
+                    .filter(|e| e.path().join("metrics.json").is_file())
+                    .count()
+            })
+            .unwrap_or(0)
+    };
+    while complete(&killed) == 0 && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done = complete(&killed);
+    assert!(
+        (1..6).contains(&done),
+        "the kill must land mid-sweep ({done} of 6 complete)"
+    );
+    // No half-valid result: every folder under runs/ is complete.
+    for e in std::fs::read_dir(killed.join("runs")).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            name.starts_with('.') || p.join("metrics.json").is_file(),
+            "half-written run folder {name}"
+        );
+    }
+    let resumed = mpsbench()
+        .args(["sweep", sweep, "--jobs", "1", "--out"])
+        .arg(&killed)
+        .output()
+        .unwrap();
+    assert!(resumed.status.success());
+    let msg = String::from_utf8_lossy(&resumed.stdout);
+    assert!(
+        msg.contains(&format!("{} runs done", 6 - done))
+            && msg.contains(&format!("{done} already complete")),
+        "{msg}"
+    );
+    let st = mpsbench()
+        .args(["sweep", sweep, "--jobs", "2", "--out"])
+        .arg(&whole)
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    assert_eq!(stable_results(&killed), stable_results(&whole));
+    let report = std::fs::read_to_string(whole.join("report.md")).unwrap();
+    assert!(report.contains("Pareto front") && report.contains("tank_pareto.svg"));
+    assert!(whole.join("tank_pareto.svg").is_file());
+}
+
+#[test]
+fn slurm_writes_a_job_array_script() {
+    let tmp = tempfile::tempdir().unwrap();
+    let st = mpsbench()
+        .args([
+            "slurm",
+            "tests/fixtures/sweeps/small.toml",
+            "--shards",
+            "3",
+            "--out",
+        ])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let script = std::fs::read_to_string(tmp.path().join("sweep.sbatch")).unwrap();
+    assert!(script.contains("#SBATCH --array=1-3"));
+    assert!(script.contains("--shard ${SLURM_ARRAY_TASK_ID}/3"));
+    assert!(String::from_utf8_lossy(&st.stdout).contains("sbatch"));
+}
