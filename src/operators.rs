@@ -146,21 +146,36 @@ pub fn divergence_at<K: Kernel>(g: Geometry, rv: &RefValues, u: &[Vec2], i: usiz
     DIM / rv.n0 * s
 }
 
+/// How dummy neighbours enter the pressure gradient (MPS_METHOD.md §3.3).
+#[derive(Clone, Copy, Debug)]
+pub enum DummyGradient {
+    /// D0: dummies are skipped.
+    Skip,
+    /// D1: P_j = max(0, P_i + rho g·r_ij), hydrostatic extrapolation without
+    /// suction (above the free surface the linear value would be negative
+    /// and pull fluid up the wall).
+    Hydrostatic { rho: Real, gravity: Vec2 },
+}
+
 /// Gradient (d/n0) sum_j f_ij r_ij w(r_ij)/r_ij^2 of a scalar field at one
 /// particle, over every neighbour within re, with the pair factor of `G`.
+/// P̂_i (G1, seed Eq. 9) is the minimum over the non-dummy neighbours.
+#[inline]
 pub fn gradient_at<K: Kernel, G: GradientForm>(
     g: Geometry,
     rv: &RefValues,
     phi: &[Real],
     i: usize,
+    dummy: DummyGradient,
 ) -> Vec2 {
     let pi = g.pos[i];
-    let r2e = rv.re * rv.re;
-    let mut p_hat = phi[i];
+    let re2 = rv.re * rv.re;
+    let p_i = phi[i];
+    let mut p_hat = p_i;
     if G::USES_MIN {
         for &j in g.nbr.of(i) {
             let j = j as usize;
-            if norm2(sub(g.pos[j], pi)) < r2e {
+            if g.kind[j] != Kind::Dummy && norm2(sub(g.pos[j], pi)) < re2 {
                 p_hat = p_hat.min(phi[j]);
             }
         }
@@ -170,11 +185,19 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
         let j = j as usize;
         let r = sub(g.pos[j], pi);
         let r2 = norm2(r);
-        if r2 < r2e && r2 > 0.0 {
-            let c = G::pair(phi[i], phi[j], p_hat) * K::w(r2.sqrt(), rv.re) / r2;
-            s[0] += c * r[0];
-            s[1] += c * r[1];
+        if r2 >= re2 || r2 == 0.0 {
+            continue;
         }
+        let p_j = match (g.kind[j], dummy) {
+            (Kind::Dummy, DummyGradient::Skip) => continue,
+            (Kind::Dummy, DummyGradient::Hydrostatic { rho, gravity }) => {
+                (p_i + rho * dot(gravity, r)).max(0.0)
+            }
+            _ => phi[j],
+        };
+        let c = G::pair(p_i, p_j, p_hat) * K::w(r2.sqrt(), rv.re) / r2;
+        s[0] += c * r[0];
+        s[1] += c * r[1];
     }
     [DIM / rv.n0 * s[0], DIM / rv.n0 * s[1]]
 }

@@ -18,7 +18,7 @@ use crate::diagnostics::{Checks, Divergence, Guard, Limits};
 use crate::kernel::{Kernel, Radii};
 use crate::math::{dot, norm, norm2, scale, sub, Real, Vec2, G};
 use crate::neighbors::{CellList, NeighborList};
-use crate::operators::{self, Geometry, GradientForm, DIM};
+use crate::operators::{self, DummyGradient, Geometry, GradientForm, DIM};
 use crate::particles::{Flag, Kind, Particles};
 use crate::ppe::{Assembly, LinearSolver, PpeInputs};
 use rayon::prelude::*;
@@ -540,53 +540,22 @@ fn pressure_gradient<K: Kernel, G: GradientForm>(
     g: Vec2,
     out: &mut [Vec2],
 ) {
-    let rv = &prm.radii.grad;
-    let re2 = rv.re * rv.re;
-    let with_dummy = prm.dummy == DummyPressure::Hydrostatic;
-    let c0 = DIM / rv.n0;
+    let dummy = match prm.dummy {
+        DummyPressure::Skip => DummyGradient::Skip,
+        DummyPressure::Hydrostatic => DummyGradient::Hydrostatic {
+            rho: RHO,
+            gravity: g,
+        },
+    };
     out.par_iter_mut()
         .with_min_len(crate::par::MIN_LEN)
         .enumerate()
         .for_each(|(i, o)| {
-            *o = [0.0, 0.0];
-            if geo.kind[i] != Kind::Fluid {
-                return;
-            }
-            let pi = geo.pos[i];
-            let p_i = pressure[i];
-            let mut p_hat = p_i;
-            if G::USES_MIN {
-                for &j in geo.nbr.of(i) {
-                    let j = j as usize;
-                    if geo.kind[j] != Kind::Dummy && norm2(sub(geo.pos[j], pi)) < re2 {
-                        p_hat = p_hat.min(pressure[j]);
-                    }
-                }
-            }
-            let mut s = [0.0, 0.0];
-            for &j in geo.nbr.of(i) {
-                let j = j as usize;
-                let r = sub(geo.pos[j], pi);
-                let r2 = norm2(r);
-                if r2 >= re2 || r2 == 0.0 {
-                    continue;
-                }
-                let p_j = if geo.kind[j] == Kind::Dummy {
-                    if !with_dummy {
-                        continue;
-                    }
-                    // Hydrostatic extrapolation, never suction: above the free
-                    // surface the extrapolated value would be negative and pull
-                    // fluid up the wall.
-                    (p_i + RHO * dot(g, r)).max(0.0)
-                } else {
-                    pressure[j]
-                };
-                let c = G::pair(p_i, p_j, p_hat) * K::w(r2.sqrt(), rv.re) / r2;
-                s[0] += c * r[0];
-                s[1] += c * r[1];
-            }
-            *o = [c0 * s[0], c0 * s[1]];
+            *o = if geo.kind[i] == Kind::Fluid {
+                operators::gradient_at::<K, G>(geo, &prm.radii.grad, pressure, i, dummy)
+            } else {
+                [0.0, 0.0]
+            };
         });
 }
 

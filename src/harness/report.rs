@@ -143,6 +143,11 @@ fn scene_metrics(scene: &str) -> (&'static str, &'static [&'static str]) {
     }
 }
 
+/// Diverged runs stopped early: their errors and times are not comparable.
+fn diverged(r: &RunRecord) -> bool {
+    r.metrics.get("diverged") == Some(&Value::Bool(true))
+}
+
 fn num(r: &RunRecord, k: &str) -> Option<f64> {
     r.metrics.get(k).and_then(|v| v.as_f64())
 }
@@ -196,7 +201,7 @@ pub fn write_report(dir: &Path) -> Result<String, OutputError> {
         let ok: Vec<&RunRecord> = rs
             .iter()
             .copied()
-            .filter(|r| num(r, head).is_some())
+            .filter(|r| num(r, head).is_some() && !diverged(r))
             .collect();
         md.push_str(&format!("\n## {scene} ({} runs)\n\n", rs.len()));
         // Error against run time, with the Pareto front.
@@ -244,50 +249,58 @@ pub fn write_report(dir: &Path) -> Result<String, OutputError> {
             }
             a
         };
-        for (ai, axis) in axes.iter().enumerate() {
-            let cats: Vec<String> = {
-                let mut c: Vec<String> = Vec::new();
-                for r in &ok {
-                    let v = cell(r.point.get(axis));
-                    if !c.contains(&v) {
-                        c.push(v);
+        md.push_str("\nEach metric against each axis, runs that did not diverge (one colour per value of another axis):\n");
+        for metric in table {
+            let ok_m: Vec<&RunRecord> = rs
+                .iter()
+                .copied()
+                .filter(|r| num(r, metric).is_some() && !diverged(r))
+                .collect();
+            for (ai, axis) in axes.iter().enumerate() {
+                let cats: Vec<String> = {
+                    let mut c: Vec<String> = Vec::new();
+                    for r in &ok_m {
+                        let v = cell(r.point.get(axis));
+                        if !c.contains(&v) {
+                            c.push(v);
+                        }
+                    }
+                    c
+                };
+                let colour_axis = axes
+                    .iter()
+                    .enumerate()
+                    .find(|(j, _)| *j != ai)
+                    .map(|(_, a)| a.clone());
+                let mut groups: Vec<(String, Vec<(usize, f64)>)> = Vec::new();
+                for r in &ok_m {
+                    let g = colour_axis
+                        .as_ref()
+                        .map(|c| format!("{c}={}", cell(r.point.get(c))))
+                        .unwrap_or_else(|| "runs".into());
+                    let x = cats
+                        .iter()
+                        .position(|c| *c == cell(r.point.get(axis)))
+                        .unwrap_or(0);
+                    let y = num(r, metric).unwrap_or(0.0);
+                    match groups.iter_mut().find(|(n, _)| *n == g) {
+                        Some((_, v)) => v.push((x, y)),
+                        None => groups.push((g, vec![(x, y)])),
                     }
                 }
-                c
-            };
-            let colour_axis = axes
-                .iter()
-                .enumerate()
-                .find(|(j, _)| *j != ai)
-                .map(|(_, a)| a.clone());
-            let mut groups: Vec<(String, Vec<(usize, f64)>)> = Vec::new();
-            for r in &ok {
-                let g = colour_axis
-                    .as_ref()
-                    .map(|c| format!("{c}={}", cell(r.point.get(c))))
-                    .unwrap_or_else(|| "runs".into());
-                let x = cats
-                    .iter()
-                    .position(|c| *c == cell(r.point.get(axis)))
-                    .unwrap_or(0);
-                let y = num(r, head).unwrap_or(0.0);
-                match groups.iter_mut().find(|(n, _)| *n == g) {
-                    Some((_, v)) => v.push((x, y)),
-                    None => groups.push((g, vec![(x, y)])),
-                }
+                let fig = format!("{scene}_{metric}_by_{axis}.svg");
+                w(
+                    &fig,
+                    &plot::categorical_scatter(
+                        &format!("{scene}: {head} by {axis}"),
+                        axis,
+                        head,
+                        &cats,
+                        &groups,
+                    ),
+                )?;
+                md.push_str(&format!("\n![{metric} by {axis}]({fig})\n"));
             }
-            let fig = format!("{scene}_{head}_by_{axis}.svg");
-            w(
-                &fig,
-                &plot::categorical_scatter(
-                    &format!("{scene}: {head} by {axis}"),
-                    axis,
-                    head,
-                    &cats,
-                    &groups,
-                ),
-            )?;
-            md.push_str(&format!("\n![{head} by {axis}]({fig})\n"));
         }
         // Best run per metric.
         md.push_str("\nBest run per metric (smallest absolute value among runs that did not diverge):\n\n| metric | best run | value |\n|---|---|---|\n");

@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use rayon::prelude::*;
 use serde_json::json;
 
 use super::sweep::{shard, Plan, PlannedRun};
@@ -95,71 +94,72 @@ pub fn run_sweep(
         skipped,
     });
     let (diverged, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| OutputError::Format {
-            path: out.into(),
-            message: e.to_string(),
-        })?;
-    pool.install(|| {
-        todo.par_iter().with_max_len(1).for_each(|r| {
-            events(SweepEvent::Started { id: r.id.clone() });
-            let start = Instant::now();
-            let result = run(
-                &r.config,
-                RunOptions {
-                    threads: Some(threads),
-                    frames: 0,
-                },
-                &mut |_| {},
-            )
-            .map_err(|e| e.to_string())
-            .and_then(|mut o| {
-                let point: serde_json::Map<String, serde_json::Value> = r
-                    .point
-                    .iter()
-                    .map(|(k, v)| {
-                        (
-                            k.clone(),
-                            serde_json::to_value(v).unwrap_or(serde_json::Value::Null),
-                        )
-                    })
-                    .collect();
-                let info = json!({
-                    "id": r.id,
-                    "scene_file": r.scene_file.display().to_string(),
-                    "point": point,
+    // Plain worker threads pulling the next run: a rayon pool here would let
+    // a waiting worker start further runs while its run's own pool works,
+    // breaking the `jobs` budget (observed: 18 runs at once with --jobs 2).
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.min(todo.len()) {
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(r) = todo.get(k) else { break };
+                events(SweepEvent::Started { id: r.id.clone() });
+                let start = Instant::now();
+                let result = run(
+                    &r.config,
+                    RunOptions {
+                        threads: Some(threads),
+                        frames: 0,
+                    },
+                    &mut |_| {},
+                )
+                .map_err(|e| e.to_string())
+                .and_then(|mut o| {
+                    let point: serde_json::Map<String, serde_json::Value> = r
+                        .point
+                        .iter()
+                        .map(|(k, v)| {
+                            (
+                                k.clone(),
+                                serde_json::to_value(v).unwrap_or(serde_json::Value::Null),
+                            )
+                        })
+                        .collect();
+                    let info = json!({
+                        "id": r.id,
+                        "scene_file": r.scene_file.display().to_string(),
+                        "point": point,
+                    });
+                    o.figures
+                        .push(("point.json".into(), format!("{:#}\n", info)));
+                    o.run_metrics.insert("run_id".into(), json!(r.id));
+                    o.run_metrics
+                        .insert("provenance".into(), super::provenance(&r.id, threads));
+                    output::write_run(&run_dir(out, &r.id), &r.config, &o)
+                        .map_err(|e| e.to_string())?;
+                    Ok(o.divergence.is_some())
                 });
-                o.figures
-                    .push(("point.json".into(), format!("{:#}\n", info)));
-                o.run_metrics.insert("run_id".into(), json!(r.id));
-                o.run_metrics
-                    .insert("provenance".into(), super::provenance(&r.id, threads));
-                output::write_run(&run_dir(out, &r.id), &r.config, &o)
-                    .map_err(|e| e.to_string())?;
-                Ok(o.divergence.is_some())
-            });
-            match result {
-                Ok(d) => {
-                    if d {
-                        diverged.fetch_add(1, Ordering::Relaxed);
+                match result {
+                    Ok(d) => {
+                        if d {
+                            diverged.fetch_add(1, Ordering::Relaxed);
+                        }
+                        events(SweepEvent::Finished {
+                            id: r.id.clone(),
+                            diverged: d,
+                            seconds: start.elapsed().as_secs_f64(),
+                        });
                     }
-                    events(SweepEvent::Finished {
-                        id: r.id.clone(),
-                        diverged: d,
-                        seconds: start.elapsed().as_secs_f64(),
-                    });
+                    Err(error) => {
+                        failed.fetch_add(1, Ordering::Relaxed);
+                        events(SweepEvent::Failed {
+                            id: r.id.clone(),
+                            error,
+                        });
+                    }
                 }
-                Err(error) => {
-                    failed.fetch_add(1, Ordering::Relaxed);
-                    events(SweepEvent::Failed {
-                        id: r.id.clone(),
-                        error,
-                    });
-                }
-            }
-        })
+            });
+        }
     });
     Ok(SweepSummary {
         ran: todo.len(),

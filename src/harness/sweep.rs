@@ -156,26 +156,25 @@ impl SweepFile {
         }
         // Dimensions: each is a list of assignments (key, value) per level.
         type Dim = Vec<Vec<(String, toml::Value)>>;
-        let axis_dims = |axes: &toml::Table,
-                         at: &str|
-         -> Result<Vec<(Vec<String>, Dim)>, SweepError> {
-            let mut dims = Vec::new();
-            for (k, v) in axes {
-                let values = v.as_array().filter(|a| !a.is_empty()).ok_or_else(|| {
-                    err(format!(
+        let axis_dims =
+            |axes: &toml::Table, at: &str| -> Result<Vec<(Vec<String>, Dim)>, SweepError> {
+                let mut dims = Vec::new();
+                for (k, v) in axes {
+                    let values = v.as_array().filter(|a| !a.is_empty()).ok_or_else(|| {
+                        err(format!(
                         "{at}.{k}: an axis needs a non-empty array of values, e.g. {k} = [1, 2]"
                     ))
-                })?;
-                dims.push((
-                    vec![k.clone()],
-                    values
-                        .iter()
-                        .map(|x| vec![(k.clone(), x.clone())])
-                        .collect(),
-                ));
-            }
-            Ok(dims)
-        };
+                    })?;
+                    dims.push((
+                        vec![k.clone()],
+                        values
+                            .iter()
+                            .map(|x| vec![(k.clone(), x.clone())])
+                            .collect(),
+                    ));
+                }
+                Ok(dims)
+            };
         let mut global = axis_dims(&self.axes, "axes")?;
         for (g, group) in self.zip.iter().enumerate() {
             let mut len = None;
