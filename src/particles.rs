@@ -85,3 +85,40 @@ impl Particles {
         self.kind.iter().filter(|&&k| k == kind).count()
     }
 }
+
+/// SplitMix64: a small, seeded, platform-independent generator, so a
+/// perturbed initial state is the same on every machine.
+#[derive(Clone, Debug)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [-1, 1).
+    pub fn symmetric(&mut self) -> Real {
+        (self.next_u64() >> 11) as Real / (1u64 << 53) as Real * 2.0 - 1.0
+    }
+}
+
+impl Particles {
+    /// Moves every fluid particle by a uniform random offset in
+    /// [-amplitude, amplitude) per component (stress tests of §6.5).
+    pub fn perturb_fluid(&mut self, amplitude: Real, seed: u64) {
+        if amplitude <= 0.0 {
+            return;
+        }
+        let mut rng = SplitMix64(seed);
+        for (r, k) in self.pos.iter_mut().zip(&self.kind) {
+            if *k == Kind::Fluid {
+                r[0] += amplitude * rng.symmetric();
+                r[1] += amplitude * rng.symmetric();
+            }
+        }
+    }
+}

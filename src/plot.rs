@@ -367,3 +367,87 @@ pub fn categorical_scatter(
     }
     svg
 }
+
+/// One cell of a stability map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stability {
+    /// No run with these values.
+    Missing,
+    Stable,
+    /// Diverged at this time (s).
+    Diverged(f64),
+}
+
+/// A stability map: rows (variants) against columns (for example the
+/// Courant number), each cell green when the run was stable, red with the
+/// divergence time when it diverged.
+pub fn stability_map(
+    title: &str,
+    col_label: &str,
+    rows: &[String],
+    cols: &[String],
+    cells: &[Vec<Stability>],
+) -> String {
+    let mut svg = String::new();
+    {
+        let (nr, nc) = (rows.len().max(1), cols.len().max(1));
+        let height = (80 + 34 * nr) as u32 + 60;
+        let root = SVGBackend::with_string(&mut svg, (1000, height)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        if let Ok(mut chart) = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(330)
+            .build_cartesian_2d(0.0..nc as f64, 0.0..nr as f64)
+        {
+            let (cl, rl) = (cols.to_vec(), rows.to_vec());
+            let _ = chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc(col_label)
+                .x_labels(2 * nc + 1)
+                .y_labels(2 * nr + 1)
+                .x_label_formatter(&|x: &f64| {
+                    let k = x - 0.5;
+                    if (k - k.round()).abs() < 1e-6 && k >= 0.0 {
+                        cl.get(k.round() as usize).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                })
+                .y_label_formatter(&|y: &f64| {
+                    let k = y - 0.5;
+                    if (k - k.round()).abs() < 1e-6 && k >= 0.0 {
+                        rl.get(k.round() as usize).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                })
+                .draw();
+            for (r, row) in cells.iter().enumerate() {
+                for (c, cell) in row.iter().enumerate() {
+                    let (colour, text) = match cell {
+                        Stability::Missing => (RGBColor(235, 235, 235), String::new()),
+                        Stability::Stable => (RGBColor(120, 200, 120), "stable".to_string()),
+                        Stability::Diverged(t) => {
+                            (RGBColor(230, 110, 100), format!("t = {t:.3} s"))
+                        }
+                    };
+                    let (x, y) = (c as f64, r as f64);
+                    let _ = chart.draw_series(std::iter::once(Rectangle::new(
+                        [(x + 0.03, y + 0.06), (x + 0.97, y + 0.94)],
+                        colour.filled(),
+                    )));
+                    let _ = chart.draw_series(std::iter::once(Text::new(
+                        text,
+                        (x + 0.12, y + 0.62),
+                        ("sans-serif", 12),
+                    )));
+                }
+            }
+        }
+        let _ = root.present();
+    }
+    svg
+}

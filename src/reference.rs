@@ -1,6 +1,7 @@
 //! Reference data of `reference_data/`, compiled into the binary so a run
 //! does not depend on the working directory. The files themselves (with
-//! their provenance) are the source; nothing here edits a number.
+//! their provenance) are the source; nothing here edits a number. The
+//! compiled-in files are checked by the tests, so their parse cannot fail.
 
 /// Martin & Moyce (1952) surge fronts (Z against T).
 pub const MM52_FRONT: &str = include_str!("../reference_data/martin_moyce_1952_front.csv");
@@ -14,29 +15,50 @@ pub const MM52_FRONT_TABLE2: &str = "MM52_n2-2_a2.25in_table2";
 /// The n^2 = 2 residual-column series (MM52 Table 6).
 pub const MM52_COLUMN_TABLE6: &str = "MM52_n2-2_a2.25in_table6";
 
+/// A malformed reference file.
+#[derive(Debug, thiserror::Error)]
+#[error("reference data: {0}")]
+pub struct ReferenceError(pub String);
+
 /// The (x, y) pairs of one `series` of a reference CSV, with `x` and `y`
-/// naming the columns. Comment lines (`#`) are skipped. Panics only if a
-/// compiled-in file is malformed, which the tests rule out.
-pub fn series(csv_text: &str, name: &str, x: &str, y: &str) -> Vec<(f64, f64)> {
+/// naming the columns. Comment lines (`#`) are skipped. A missing column or
+/// a field that is not a number is an error naming the column and the line.
+pub fn series(
+    csv_text: &str,
+    name: &str,
+    x: &str,
+    y: &str,
+) -> Result<Vec<(f64, f64)>, ReferenceError> {
     let mut rd = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
         .from_reader(csv_text.as_bytes());
-    let header = rd.headers().expect("reference CSV has a header").clone();
+    let header = rd
+        .headers()
+        .map_err(|e| ReferenceError(format!("no header: {e}")))?
+        .clone();
     let col = |c: &str| {
-        header
-            .iter()
-            .position(|h| h == c)
-            .unwrap_or_else(|| panic!("column {c}"))
-    };
-    let (is, ix, iy) = (col("series"), col(x), col(y));
-    rd.records()
-        .map(|r| r.expect("reference CSV record"))
-        .filter(|r| &r[is] == name)
-        .map(|r| {
-            (
-                r[ix].parse().expect("number"),
-                r[iy].parse().expect("number"),
-            )
+        header.iter().position(|h| h == c).ok_or_else(|| {
+            ReferenceError(format!(
+                "missing column `{c}`; columns: {}",
+                header.iter().collect::<Vec<_>>().join(", ")
+            ))
         })
-        .collect()
+    };
+    let (is, ix, iy) = (col("series")?, col(x)?, col(y)?);
+    let mut out = Vec::new();
+    for rec in rd.records() {
+        let rec = rec.map_err(|e| ReferenceError(e.to_string()))?;
+        if rec.get(is) != Some(name) {
+            continue;
+        }
+        let line = rec.position().map(|p| p.line()).unwrap_or(0);
+        let num = |i: usize, c: &str| -> Result<f64, ReferenceError> {
+            let v = rec.get(i).unwrap_or("");
+            v.trim().parse().map_err(|_| {
+                ReferenceError(format!("line {line}, column `{c}`: `{v}` is not a number"))
+            })
+        };
+        out.push((num(ix, x)?, num(iy, y)?));
+    }
+    Ok(out)
 }

@@ -242,6 +242,10 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
         while frames.len() < nframes && (s.t >= frame_time(frames.len() + 1) - 1e-12 || done) {
             frames.push(Frame::capture(s.t, &s.particles));
         }
+        // A diverged run keeps its last state as a final frame, to look at.
+        if verdict.is_some() && frames.len() < nframes {
+            frames.push(Frame::capture(s.t, &s.particles));
+        }
         if last_report.elapsed().as_millis() >= 100 || done {
             (ctx.progress)(Progress {
                 t: s.t,

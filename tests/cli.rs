@@ -1,6 +1,5 @@
 //! The `mpsbench` binary as a user runs it.
 
-use std::path::Path;
 use std::process::Command;
 
 fn mpsbench() -> Command {
@@ -70,34 +69,64 @@ fn run_writes_all_results() {
     assert_eq!(left.len(), 1, "{left:?}");
 }
 
+/// Every bad scene and variant fixture through the binary: one `error:`
+/// line naming the file, exit code 2, no panic, nothing written.
 #[test]
 fn bad_input_fails_cleanly_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("never");
-    for args in [
-        vec!["run", "benchmarks/tank.toml", "--set", "beta=1.5"],
-        vec!["run", "tests/fixtures/bad/scene_unknown_key.toml"],
-        vec!["run", "no_such_file.toml"],
+    let mut cases: Vec<Vec<String>> = vec![
         vec![
-            "run",
-            "benchmarks/tank.toml",
-            "--variant",
-            "tests/fixtures/bad/variant_unknown_kernel.toml",
+            "run".into(),
+            "benchmarks/tank.toml".into(),
+            "--set".into(),
+            "beta=1.5".into(),
         ],
-    ] {
+        vec!["run".into(), "no_such_file.toml".into()],
+    ];
+    let mut files: Vec<_> = std::fs::read_dir("tests/fixtures/bad")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    for f in files
+        .iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "toml"))
+    {
+        let text = std::fs::read_to_string(f).unwrap();
+        let f = f.display().to_string();
+        if text.contains("# as: scene") {
+            cases.push(vec!["run".into(), f]);
+        } else {
+            cases.push(vec![
+                "run".into(),
+                "benchmarks/tank.toml".into(),
+                "--variant".into(),
+                f,
+            ]);
+        }
+    }
+    assert!(cases.len() >= 30);
+    for args in cases {
         let st = mpsbench()
             .args(&args)
             .arg("--out")
             .arg(&out)
             .output()
             .unwrap();
-        assert!(!st.status.success(), "{args:?} must fail");
+        assert_eq!(
+            st.status.code(),
+            Some(2),
+            "{args:?} must fail with exit code 2"
+        );
         let err = String::from_utf8_lossy(&st.stderr);
-        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.trim_end().lines().count() <= 12,
+            "{args:?}: {err}"
+        );
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert!(!out.exists(), "{args:?} wrote {out:?}");
     }
-    assert!(!Path::new(&out).exists());
 }
 
 #[test]

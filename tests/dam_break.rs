@@ -49,10 +49,10 @@ fn nondimensionalisation_matches_the_reference_files() {
     assert!((c.tau(t) - t * (g / a).sqrt()).abs() < 1e-12);
     // a = 2.25 in of the Table 2 series.
     assert!((c.column_width - 2.25 * 0.0254).abs() < 1e-12);
-    let front = reference::series(MM52_FRONT, MM52_FRONT_TABLE2, "T", "Z");
+    let front = reference::series(MM52_FRONT, MM52_FRONT_TABLE2, "T", "Z").unwrap();
     assert_eq!(front.len(), 15);
     assert_eq!(front[0], (0.41, 1.11));
-    let col = reference::series(MM52_COLUMN, MM52_COLUMN_TABLE6, "tau", "H");
+    let col = reference::series(MM52_COLUMN, MM52_COLUMN_TABLE6, "tau", "H").unwrap();
     assert_eq!(col[0], (0.56, 0.94));
     assert!(front.windows(2).all(|w| w[0].0 < w[1].0) && col.windows(2).all(|w| w[0].0 < w[1].0));
 }
@@ -119,4 +119,27 @@ fn short_dam_break_runs_and_writes_frames() {
         .0;
     assert!((back.arrays["pressure"][i] - f.pressure[i]).abs() <= 1e-12 * f.pressure[i].abs());
     assert_eq!(back.arrays["position"][3 * i], f.pos[i][0]);
+}
+
+#[test]
+fn malformed_reference_csvs_are_refused_with_the_column_named() {
+    let text = std::fs::read_to_string("tests/fixtures/bad/reference_missing_column.csv").unwrap();
+    let e = reference::series(&text, "MM52_x", "T", "Z")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing column `Z`"), "{e}");
+    let text = std::fs::read_to_string("tests/fixtures/bad/reference_text_in_number.csv").unwrap();
+    let e = reference::series(&text, "MM52_x", "T", "Z")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("column `T`") && e.contains("`abc` is not a number") && e.contains("line 4"),
+        "{e}"
+    );
+    // The compiled-in KO96 file parses too.
+    assert!(
+        !reference::series(reference::KO96_FRONT, "KO96_pysph", "T", "Z")
+            .unwrap()
+            .is_empty()
+    );
 }

@@ -337,6 +337,116 @@ pub fn write_report(dir: &Path) -> Result<String, OutputError> {
             }
         }
     }
+    if runs.iter().any(|r| r.point.contains_key(STABILITY_AXIS)) {
+        md.push_str(&stability_section(&runs, &w)?);
+    }
     w("report.md", &md)?;
+    Ok(md)
+}
+
+/// The axis a stability map is drawn against.
+pub const STABILITY_AXIS: &str = "cfl";
+
+/// Per scene: the stability map (every other-axes combination against the
+/// Courant number) and, per row, the stable values and the largest of them
+/// (the stable set need not be an interval: with the density source, a
+/// small dt can be unstable too).
+fn stability_section(
+    runs: &[RunRecord],
+    w: &dyn Fn(&str, &str) -> Result<(), OutputError>,
+) -> Result<String, OutputError> {
+    let mut md = String::from("\n## Stability\n\nCourant number `cfl`: dt = cfl l0 / max(|u|max, U_ref). A cell is stable when the run reached its end without a divergence of MPS_METHOD.md §6.5.\n");
+    let scenes: BTreeSet<&str> = runs.iter().map(|r| r.scene.as_str()).collect();
+    for scene in scenes {
+        let rs: Vec<&RunRecord> = runs
+            .iter()
+            .filter(|r| r.scene == scene && r.point.contains_key(STABILITY_AXIS))
+            .collect();
+        let mut cols: Vec<f64> = rs
+            .iter()
+            .filter_map(|r| r.point[STABILITY_AXIS].as_f64())
+            .collect();
+        cols.sort_by(f64::total_cmp);
+        cols.dedup();
+        let row_of = |r: &RunRecord| {
+            r.point
+                .iter()
+                .filter(|(k, _)| k.as_str() != STABILITY_AXIS)
+                .map(|(k, v)| format!("{k}={}", cell(Some(v))))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let mut rows: Vec<String> = rs.iter().map(|r| row_of(r)).collect();
+        rows.sort();
+        rows.dedup();
+        let mut cells = vec![vec![plot::Stability::Missing; cols.len()]; rows.len()];
+        for r in &rs {
+            let (Some(ri), Some(ci)) = (
+                rows.iter().position(|x| *x == row_of(r)),
+                cols.iter()
+                    .position(|c| Some(*c) == r.point[STABILITY_AXIS].as_f64()),
+            ) else {
+                continue;
+            };
+            cells[ri][ci] = if diverged(r) {
+                plot::Stability::Diverged(num(r, "diverged_time").unwrap_or(f64::NAN))
+            } else {
+                plot::Stability::Stable
+            };
+        }
+        let fig = format!("{scene}_stability.svg");
+        let col_names: Vec<String> = cols.iter().map(|c| format!("{c}")).collect();
+        w(
+            &fig,
+            &plot::stability_map(
+                &format!("{scene}: stability against the Courant number"),
+                "cfl",
+                &rows,
+                &col_names,
+                &cells,
+            ),
+        )?;
+        md.push_str(&format!(
+            "\n### {scene}\n\n![stability map]({fig})\n\n| variant | stable cfl | largest stable cfl | diverged cfl: reason of the largest |\n|---|---|---|---|\n"
+        ));
+        for (ri, row) in rows.iter().enumerate() {
+            let stable: Vec<String> = (0..cols.len())
+                .filter(|&k| cells[ri][k] == plot::Stability::Stable)
+                .map(|k| format!("{}", cols[k]))
+                .collect();
+            let bad: Vec<usize> = (0..cols.len())
+                .filter(|&k| matches!(cells[ri][k], plot::Stability::Diverged(_)))
+                .collect();
+            let reason = bad
+                .last()
+                .and_then(|&k| {
+                    rs.iter().find(|r| {
+                        row_of(r) == *row && r.point[STABILITY_AXIS].as_f64() == Some(cols[k])
+                    })
+                })
+                .map(|r| cell(r.metrics.get("diverged_reason")))
+                .unwrap_or_default();
+            let bad_list: Vec<String> = bad.iter().map(|&k| format!("{}", cols[k])).collect();
+            md.push_str(&format!(
+                "| {row} | {} | {} | {}{} |\n",
+                if stable.is_empty() {
+                    "none".to_string()
+                } else {
+                    stable.join(", ")
+                },
+                stable.last().cloned().unwrap_or_else(|| "none".into()),
+                if bad_list.is_empty() {
+                    "-".to_string()
+                } else {
+                    bad_list.join(", ")
+                },
+                if reason.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {reason}")
+                },
+            ));
+        }
+    }
     Ok(md)
 }

@@ -49,6 +49,10 @@ pub struct DamBreakConfig {
     /// Nondimensional times T of the pressure snapshots.
     pub snapshot_times: Vec<f64>,
     pub pressure_probes: Vec<Probe>,
+    /// Random initial displacement of the fluid, in units of l0 (stress tests).
+    pub perturbation: f64,
+    /// Seed of that displacement.
+    pub seed: u64,
 }
 
 const A: f64 = 0.05715;
@@ -76,6 +80,8 @@ impl Default for DamBreakConfig {
                     y: 0.0,
                 },
             ],
+            perturbation: 0.0,
+            seed: 1,
         }
     }
 }
@@ -184,6 +190,13 @@ impl DamBreakConfig {
                 );
             }
         }
+        if !(0.0..=0.3).contains(&self.perturbation) {
+            return bad(
+                "perturbation",
+                self.perturbation.to_string(),
+                "allowed: 0 <= perturbation <= 0.3 (in units of l0)",
+            );
+        }
         Ok(())
     }
 
@@ -204,6 +217,7 @@ pub fn build(c: &DamBreakConfig, nd: usize) -> Particles {
     );
     let mut p = Particles::default();
     fill_block(nx, ny, l0, &mut p);
+    p.perturb_fluid(c.perturbation * l0, c.seed);
     c.domain().add_walls(l0, nd, &mut p);
     let h = ny as Real * l0;
     for i in 0..p.len() {
@@ -430,8 +444,10 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &DamBreakConfig, ctx: RunContext) -> 
         row
     });
     let z_wall = c.tank_length / c.column_width;
-    let ref_front = reference::series(MM52_FRONT, MM52_FRONT_TABLE2, "T", "Z");
-    let ref_column = reference::series(MM52_COLUMN, MM52_COLUMN_TABLE6, "tau", "H");
+    let ref_front = reference::series(MM52_FRONT, MM52_FRONT_TABLE2, "T", "Z")
+        .expect("compiled-in reference data parses (tests/dam_break.rs)");
+    let ref_column = reference::series(MM52_COLUMN, MM52_COLUMN_TABLE6, "tau", "H")
+        .expect("compiled-in reference data parses (tests/dam_break.rs)");
     // A front point counts while the simulated front has not reached the
     // downstream wall (within one spacing) and the reference lies inside the tank.
     let fe = series_error(&front, &ref_front, |_, z| z < z_wall - l0 / c.column_width);

@@ -39,6 +39,10 @@ pub struct TankConfig {
     pub t_ramp: f64,
     /// Time between samples of the probes and the time series (s).
     pub sample_interval: f64,
+    /// Random initial displacement of the fluid, in units of l0 (stress tests).
+    pub perturbation: f64,
+    /// Seed of that displacement.
+    pub seed: u64,
 }
 
 impl Default for TankConfig {
@@ -51,6 +55,8 @@ impl Default for TankConfig {
             t_end: 5.0,
             t_ramp: 0.1,
             sample_interval: 0.01,
+            perturbation: 0.0,
+            seed: 1,
         }
     }
 }
@@ -110,6 +116,13 @@ impl TankConfig {
                 "allowed: 0 < sample_interval <= t_end (s)",
             );
         }
+        if !(0.0..=0.3).contains(&self.perturbation) {
+            return bad(
+                "perturbation",
+                self.perturbation,
+                "allowed: 0 <= perturbation <= 0.3 (in units of l0)",
+            );
+        }
         Ok(())
     }
 }
@@ -132,6 +145,7 @@ pub fn build(c: &TankConfig, nd: usize) -> Particles {
     );
     let mut p = Particles::default();
     fill_block(nx, ny, l0, &mut p);
+    p.perturb_fluid(c.perturbation * l0, c.seed);
     domain(c).add_walls(l0, nd, &mut p);
     let h = ny as Real * l0;
     for i in 0..p.len() {
@@ -298,6 +312,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
         "p_bottom_probe",
         "pressure_l2_rel",
         "pressure_noise_rel",
+        "density_drift",
     ];
     let mut out = drive(
         &mut solver,
@@ -321,7 +336,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
                 acc.side_force += m.side_force;
                 acc.probe.push(m.probe);
             }
-            vec![m.surface, m.probe, m.l2, m.noise]
+            vec![m.surface, m.probe, m.l2, m.noise, s.last.density_drift]
         },
     );
     let k = acc.samples.max(1) as f64;
@@ -372,7 +387,45 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
     out.scene_metrics = m;
     out.figures
         .push(("pressure_vs_depth.svg".into(), pressure_figure(&solver, c)));
+    out.figures
+        .push(("drift.svg".into(), drift_figure(&out, c)));
     out
+}
+
+/// The long-run drift: surface height change / H, <n/n0> - 1 and the
+/// pressure error against time, from the time series.
+fn drift_figure(out: &RunOutput, c: &TankConfig) -> String {
+    let col = |name: &str| out.timeseries.header.iter().position(|h| h == name);
+    let (Some(ys), Some(l2), Some(dn)) = (
+        col("surface_y"),
+        col("pressure_l2_rel"),
+        col("density_drift"),
+    ) else {
+        return String::new();
+    };
+    let y0 = out.timeseries.rows.first().map(|r| r[ys]).unwrap_or(0.0);
+    let series = |f: &dyn Fn(&[f64]) -> f64| {
+        out.timeseries
+            .rows
+            .iter()
+            .map(|r| (r[0], f(r)))
+            .collect::<Vec<_>>()
+    };
+    let lines = vec![
+        (
+            "(y_s - y_s(first sample)) / H".to_string(),
+            series(&|r| (r[ys] - y0) / c.depth),
+        ),
+        ("<n/n0> - 1 (interior)".to_string(), series(&|r| r[dn])),
+        ("pressure_l2_rel".to_string(), series(&|r| r[l2])),
+    ];
+    plot::lines_over_points(
+        "Hydrostatic tank: drift against time",
+        "t (s)",
+        "relative value",
+        &lines,
+        ("", &[]),
+    )
 }
 
 /// Fluid particles' pressure against height over the analytic line.
