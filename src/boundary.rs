@@ -1,7 +1,7 @@
 //! Boundaries. For now the staircase lattice walls of MPS_METHOD.md §3.2
 //! (BC-A); the curve-conforming treatments of §3.5 come with the ogee scene.
 
-use crate::math::{Real, Vec2};
+use crate::math::{Real, Vec2, G, RHO};
 use crate::particles::{Kind, Particles};
 
 /// A fluid domain described by its signed distance phi (> 0 in the fluid,
@@ -87,6 +87,43 @@ impl Domain for BoxDomain {
 impl BoxDomain {
     /// Adds the staircase floor and side walls (N_d dummy layers) of this
     /// tank, on the lattice whose fluid points are ((i + 1/2) l0, (j + 1/2) l0).
+    /// A column of water `width` x `height` at rest against the left wall:
+    /// fluid on the lattice ((i + 1/2) l0, (j + 1/2) l0), displaced by a
+    /// seeded random `perturbation` (in l0), then the staircase walls, and
+    /// the hydrostatic pressure rho g (h - y) on the column and the walls
+    /// beside and below it (the first PPE's warm start).
+    pub fn water_column(
+        &self,
+        (width, height): (Real, Real),
+        l0: Real,
+        nd: usize,
+        perturbation: Real,
+        seed: u64,
+    ) -> Particles {
+        let (nx, ny) = (
+            (width / l0).round() as usize,
+            (height / l0).round() as usize,
+        );
+        let mut p = Particles::default();
+        for j in 0..ny {
+            for i in 0..nx {
+                p.push(
+                    [(i as Real + 0.5) * l0, (j as Real + 0.5) * l0],
+                    Kind::Fluid,
+                );
+            }
+        }
+        p.perturb_fluid(perturbation * l0, seed);
+        self.add_walls(l0, nd, &mut p);
+        let h = ny as Real * l0;
+        for (r, pr) in p.pos.iter().zip(p.pressure.iter_mut()) {
+            if r[0] < width + l0 && r[1] < h {
+                *pr = RHO * G * (h - r[1]);
+            }
+        }
+        p
+    }
+
     pub fn add_walls(&self, l0: Real, nd: usize, out: &mut Particles) -> (usize, usize) {
         let nx = (self.width / l0).round() as usize;
         let ny = (self.top / l0).round() as usize;
@@ -101,18 +138,5 @@ impl BoxDomain {
             |q| q[1] < top,
             out,
         )
-    }
-}
-
-/// Adds an nx x ny block of fluid on the lattice ((i + 1/2) l0, (j + 1/2) l0),
-/// i < nx, j < ny: half a spacing from the walls at x = 0 and y = 0.
-pub fn fill_block(nx: usize, ny: usize, l0: Real, out: &mut Particles) {
-    for j in 0..ny {
-        for i in 0..nx {
-            out.push(
-                [(i as Real + 0.5) * l0, (j as Real + 0.5) * l0],
-                Kind::Fluid,
-            );
-        }
     }
 }

@@ -11,6 +11,9 @@ pub type Vec2 = [Real; 2];
 /// Gravitational acceleration g in m/s^2 (MPS_METHOD.md §0).
 pub const G: Real = 9.81;
 
+/// Water density rho in kg/m^3 (MPS_METHOD.md §0).
+pub const RHO: Real = 1000.0;
+
 #[inline(always)]
 pub fn sub(a: Vec2, b: Vec2) -> Vec2 {
     [a[0] - b[0], a[1] - b[1]]

@@ -1,6 +1,7 @@
 //! SVG figures drawn with plotters (svg backend only: no system libraries).
 //! The library returns SVG text; the caller decides where it goes.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// One point cloud of a scatter plot.
@@ -23,6 +24,57 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The chart type of the x-y figures.
+type XyChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The common frame of the x-y figures: a white canvas of `size`, the
+/// caption, axes fitted to `points` and labelled; `draw` adds the series,
+/// then the legend is drawn (in the upper left with `legend_upper_left`).
+/// Drawing into a String cannot fail for I/O reasons; a plotting error
+/// leaves an incomplete figure, never a panic.
+fn xy_figure(
+    size: (u32, u32),
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    y_area: u32,
+    points: impl Iterator<Item = (f64, f64)> + Clone,
+    legend_upper_left: bool,
+    draw: impl FnOnce(&mut XyChart),
+) -> String {
+    let mut svg = String::new();
+    {
+        let (x0, x1) = range(points.clone().map(|p| p.0));
+        let (y0, y1) = range(points.map(|p| p.1));
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        if let Ok(mut chart) = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(y_area)
+            .build_cartesian_2d(x0..x1, y0..y1)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .draw();
+            draw(&mut chart);
+            let mut legend = chart.configure_series_labels();
+            if legend_upper_left {
+                legend.position(SeriesLabelPosition::UpperLeft);
+            }
+            let _ = legend
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw();
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
 /// A scatter plot of several point clouds with an optional reference line.
 pub fn scatter_with_line(
     title: &str,
@@ -31,32 +83,18 @@ pub fn scatter_with_line(
     clouds: &[Scatter],
     line: Option<(&str, &[(f64, f64)])>,
 ) -> String {
-    let mut svg = String::new();
-    {
-        let all = || {
-            clouds
-                .iter()
-                .flat_map(|c| c.points.iter().copied())
-                .chain(line.into_iter().flat_map(|(_, l)| l.iter().copied()))
-        };
-        let (x0, x1) = range(all().map(|p| p.0));
-        let (y0, y1) = range(all().map(|p| p.1));
-        let root = SVGBackend::with_string(&mut svg, (800, 600)).into_drawing_area();
-        // Drawing into a String cannot fail for I/O reasons; a plotting error
-        // leaves an incomplete figure, never a panic.
-        let _ = root.fill(&WHITE);
-        let chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1);
-        if let Ok(mut chart) = chart {
-            let _ = chart
-                .configure_mesh()
-                .x_desc(x_label)
-                .y_desc(y_label)
-                .draw();
+    let all = clouds
+        .iter()
+        .flat_map(|c| c.points.iter().copied())
+        .chain(line.into_iter().flat_map(|(_, l)| l.iter().copied()));
+    xy_figure(
+        (800, 600),
+        title,
+        (x_label, y_label),
+        60,
+        all,
+        false,
+        |chart| {
             for c in clouds {
                 let colour = RGBColor(c.colour.0, c.colour.1, c.colour.2);
                 if let Ok(series) = chart.draw_series(
@@ -78,15 +116,8 @@ pub fn scatter_with_line(
                         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
                 }
             }
-            let _ = chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw();
-        }
-        let _ = root.present();
-    }
-    svg
+        },
+    )
 }
 
 /// Several lines over one set of reference points (for time series against
@@ -98,38 +129,20 @@ pub fn lines_over_points(
     lines: &[(String, Vec<(f64, f64)>)],
     reference: (&str, &[(f64, f64)]),
 ) -> String {
-    let palette = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-    ];
-    let mut svg = String::new();
-    {
-        let all = || {
-            lines
-                .iter()
-                .flat_map(|l| l.1.iter().copied())
-                .chain(reference.1.iter().copied())
-        };
-        let (x0, x1) = range(all().map(|p| p.0));
-        let (y0, y1) = range(all().map(|p| p.1));
-        let root = SVGBackend::with_string(&mut svg, (800, 600)).into_drawing_area();
-        let _ = root.fill(&WHITE);
-        if let Ok(mut chart) = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-        {
-            let _ = chart
-                .configure_mesh()
-                .x_desc(x_label)
-                .y_desc(y_label)
-                .draw();
+    let all = lines
+        .iter()
+        .flat_map(|l| l.1.iter().copied())
+        .chain(reference.1.iter().copied());
+    xy_figure(
+        (800, 600),
+        title,
+        (x_label, y_label),
+        60,
+        all,
+        true,
+        |chart| {
             for (k, (label, pts)) in lines.iter().enumerate() {
-                let colour = palette[k % palette.len()];
+                let colour = PALETTE[k % 4];
                 if let Ok(s) =
                     chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
                 {
@@ -147,16 +160,8 @@ pub fn lines_over_points(
                 s.label(reference.0)
                     .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
             }
-            let _ = chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw();
-        }
-        let _ = root.present();
-    }
-    svg
+        },
+    )
 }
 
 /// A colour from blue (0) through green to red (1).
@@ -260,24 +265,14 @@ pub fn pareto_scatter(
     front: &[usize],
     labels: &[String],
 ) -> String {
-    let mut svg = String::new();
-    {
-        let (x0, x1) = range(points.iter().map(|p| p.0));
-        let (y0, y1) = range(points.iter().map(|p| p.1));
-        let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
-        let _ = root.fill(&WHITE);
-        if let Ok(mut chart) = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)
-        {
-            let _ = chart
-                .configure_mesh()
-                .x_desc(x_label)
-                .y_desc(y_label)
-                .draw();
+    xy_figure(
+        (900, 600),
+        title,
+        (x_label, y_label),
+        70,
+        points.iter().copied(),
+        false,
+        |chart| {
             let _ = chart.draw_series(
                 points
                     .iter()
@@ -297,15 +292,8 @@ pub fn pareto_scatter(
                     + Circle::new((0, 0), 5, PALETTE[3].filled())
                     + Text::new(labels[i].clone(), (6, -12), ("sans-serif", 11))
             }));
-            let _ = chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw();
-        }
-        let _ = root.present();
-    }
-    svg
+        },
+    )
 }
 
 /// A metric against a categorical axis, one colour per group (the values of

@@ -23,8 +23,7 @@ use crate::particles::{Flag, Kind, Particles};
 use crate::ppe::{Assembly, LinearSolver, PpeInputs};
 use rayon::prelude::*;
 
-/// Water density rho (kg/m^3), MPS_METHOD.md §0.
-pub const RHO: Real = 1000.0;
+pub use crate::math::RHO;
 
 /// Numerical parameters of a run, derived from the variant and the scene.
 #[derive(Clone, Debug)]

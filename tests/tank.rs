@@ -13,6 +13,14 @@ fn coarse(extra: &[&str]) -> RunConfig {
     RunConfig::load(Path::new("benchmarks/tank.toml"), None, &sets).unwrap()
 }
 
+/// Run options with `n` threads and no frames.
+fn threads(n: usize) -> RunOptions {
+    RunOptions {
+        threads: Some(n),
+        frames: 0,
+    }
+}
+
 fn metric(out: &mpsbench::run::RunOutput, key: &str) -> f64 {
     out.metrics()[key]
         .as_f64()
@@ -21,15 +29,7 @@ fn metric(out: &mpsbench::run::RunOutput, key: &str) -> f64 {
 
 #[test]
 fn coarse_tank_is_hydrostatic() {
-    let out = run(
-        &coarse(&[]),
-        RunOptions {
-            threads: Some(2),
-            frames: 0,
-        },
-        &mut |_| {},
-    )
-    .unwrap();
+    let out = run(&coarse(&[]), threads(2), &mut |_| {}).unwrap();
     assert!(out.divergence.is_none(), "{:?}", out.divergence);
     // At H/l0 = 10 the top row sits delta = l0/2 below the physical surface.
     // A constant offset delta against rho g (y_s - y) has a relative L2 error
@@ -49,24 +49,8 @@ fn coarse_tank_is_hydrostatic() {
 #[test]
 fn results_do_not_depend_on_thread_count() {
     let cfg = coarse(&["t_end=0.3"]);
-    let a = run(
-        &cfg,
-        RunOptions {
-            threads: Some(1),
-            frames: 0,
-        },
-        &mut |_| {},
-    )
-    .unwrap();
-    let b = run(
-        &cfg,
-        RunOptions {
-            threads: Some(2),
-            frames: 0,
-        },
-        &mut |_| {},
-    )
-    .unwrap();
+    let a = run(&cfg, threads(1), &mut |_| {}).unwrap();
+    let b = run(&cfg, threads(2), &mut |_| {}).unwrap();
     assert_eq!(a.timeseries.rows, b.timeseries.rows);
     assert_eq!(metric(&a, "pressure_l2_rel"), metric(&b, "pressure_l2_rel"));
 }
@@ -75,24 +59,13 @@ fn results_do_not_depend_on_thread_count() {
 fn every_solver_gives_the_same_physics() {
     let base = run(
         &coarse(&["t_end=0.3", "solver=direct"]),
-        RunOptions {
-            threads: Some(1),
-            frames: 0,
-        },
+        threads(1),
         &mut |_| {},
     )
     .unwrap();
     for s in ["iccg", "jacobi_cg"] {
         let cfg = coarse(&["t_end=0.3", &format!("solver={s}")]);
-        let out = run(
-            &cfg,
-            RunOptions {
-                threads: Some(1),
-                frames: 0,
-            },
-            &mut |_| {},
-        )
-        .unwrap();
+        let out = run(&cfg, threads(1), &mut |_| {}).unwrap();
         // Tolerance 1e-8 on the residual: pressures agree to ~1e-6, far below
         // the 1e-3 allowed here on an error metric of order 0.05.
         let (a, b) = (
@@ -107,15 +80,7 @@ fn every_solver_gives_the_same_physics() {
 fn a_blown_up_run_is_recorded_as_diverged() {
     // A fixed dt of 0.05 s moves particles more than l0 per step: the guard
     // must stop the run and say why, not panic.
-    let out = run(
-        &coarse(&["dt=0.05", "t_ramp=0"]),
-        RunOptions {
-            threads: Some(1),
-            frames: 0,
-        },
-        &mut |_| {},
-    )
-    .unwrap();
+    let out = run(&coarse(&["dt=0.05", "t_ramp=0"]), threads(1), &mut |_| {}).unwrap();
     assert_eq!(out.metrics()["diverged"], serde_json::json!(true));
     let d = out.divergence.expect("must diverge");
     assert!(!d.reason.is_empty() && d.step > 0);

@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
-use crate::boundary::{dummy_layers, fill_block, BoxDomain};
+use crate::boundary::{dummy_layers, BoxDomain};
 use crate::config::ConfigError;
 use crate::diagnostics::Limits;
 use crate::kernel::Kernel;
@@ -210,23 +210,13 @@ impl DamBreakConfig {
 
 /// The column at rest with hydrostatic pressure, the tank walls around it.
 pub fn build(c: &DamBreakConfig, nd: usize) -> Particles {
-    let l0 = c.l0();
-    let (nx, ny) = (
-        (c.column_width / l0).round() as usize,
-        (c.column_height / l0).round() as usize,
-    );
-    let mut p = Particles::default();
-    fill_block(nx, ny, l0, &mut p);
-    p.perturb_fluid(c.perturbation * l0, c.seed);
-    c.domain().add_walls(l0, nd, &mut p);
-    let h = ny as Real * l0;
-    for i in 0..p.len() {
-        let r = p.pos[i];
-        if r[0] < c.column_width + l0 && r[1] < h {
-            p.pressure[i] = RHO * G * (h - r[1]);
-        }
-    }
-    p
+    c.domain().water_column(
+        (c.column_width, c.column_height),
+        c.l0(),
+        nd,
+        c.perturbation,
+        c.seed,
+    )
 }
 
 /// Union-find root with path halving.

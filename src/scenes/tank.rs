@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
-use crate::boundary::{dummy_layers, fill_block, BoxDomain};
+use crate::boundary::{dummy_layers, BoxDomain};
 use crate::config::ConfigError;
 use crate::config::DummyPressure;
 use crate::diagnostics::Limits;
@@ -138,20 +138,7 @@ pub fn domain(c: &TankConfig) -> BoxDomain {
 /// Fluid on the lattice ((i + 1/2) l0, (j + 1/2) l0), walls and dummies below
 /// and beside it, all at rest with the hydrostatic pressure rho g (H - y).
 pub fn build(c: &TankConfig, nd: usize) -> Particles {
-    let l0 = c.l0();
-    let (nx, ny) = (
-        (c.width / l0).round() as usize,
-        (c.depth / l0).round() as usize,
-    );
-    let mut p = Particles::default();
-    fill_block(nx, ny, l0, &mut p);
-    p.perturb_fluid(c.perturbation * l0, c.seed);
-    domain(c).add_walls(l0, nd, &mut p);
-    let h = ny as Real * l0;
-    for i in 0..p.len() {
-        p.pressure[i] = RHO * G * (h - p.pos[i][1]).max(0.0);
-    }
-    p
+    domain(c).water_column((c.width, c.depth), c.l0(), nd, c.perturbation, c.seed)
 }
 
 /// Time averages of the §6.1 metrics over the second half of the run.
