@@ -20,6 +20,7 @@
 
 pub mod boundary;
 pub mod config;
+pub mod curve;
 pub mod diagnostics;
 pub mod harness;
 pub mod kernel;
@@ -36,3 +37,4 @@ pub mod run;
 pub mod scenes;
 pub mod solver;
 pub mod vtu;
+pub mod wall_weight;
