@@ -11,6 +11,20 @@ pub trait Domain: Sync + Send {
     fn phi(&self, p: Vec2) -> Real;
     /// The box outside which a particle counts as lost (MPS_METHOD.md §6.5).
     fn bounds(&self) -> (Vec2, Vec2);
+    /// Unit wall normal toward the fluid: the normalised gradient of phi by
+    /// central differences (step 1e-6 of the box size).
+    fn normal(&self, p: Vec2) -> Vec2 {
+        let (lo, hi) = self.bounds();
+        let h = 1e-6 * (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-3);
+        let gx = self.phi([p[0] + h, p[1]]) - self.phi([p[0] - h, p[1]]);
+        let gy = self.phi([p[0], p[1] + h]) - self.phi([p[0], p[1] - h]);
+        let n = (gx * gx + gy * gy).sqrt();
+        if n > 0.0 {
+            [gx / n, gy / n]
+        } else {
+            [0.0, 1.0]
+        }
+    }
 }
 
 /// N_d = ceil(re_max/l0 - 0.5): dummy layers behind the wall layer (§3.2).

@@ -60,9 +60,11 @@ pub enum GradientKind {
 pub enum WallKind {
     /// BC-A: lattice wall and dummy particles (staircase on slopes).
     Staircase,
-    /// BC-B: curve-conforming wall and dummy layers (reserved for the ogee scene).
+    /// BC-B: curve-conforming wall and dummy layers (on the flat walls of the
+    /// tank and the dam break identical to the staircase).
     Curved,
-    /// BC-C: one curve-conforming layer plus wall-weight tables (reserved).
+    /// BC-C: one curve-conforming layer plus wall-weight tables (scenes whose
+    /// walls are curves: the ogee).
     WallWeight,
 }
 
@@ -317,13 +319,6 @@ impl Variant {
                 "allowed: 0 <= restitution <= 1",
             ));
         }
-        if self.wall != WallKind::Staircase {
-            return Err(bad(
-                "wall",
-                format!("\"{}\"", enum_name(&self.wall)),
-                "allowed: \"staircase\" (\"curved\" and \"wall_weight\" are reserved for the ogee scene and not built yet)",
-            ));
-        }
         Ok(())
     }
 }
@@ -470,6 +465,17 @@ impl RunConfig {
             scene_origin.push_str(" with --set overrides");
         }
         cfg.scene.validate(&scene_origin)?;
+        if cfg.variant.wall == WallKind::WallWeight && !cfg.scene.has_curved_walls() {
+            return Err(ConfigError::Invalid {
+                origin,
+                key: "wall".into(),
+                value: "\"wall_weight\"".into(),
+                allowed: format!(
+                    "allowed on the {} scene: \"staircase\" or \"curved\" (the same on its flat walls); \"wall_weight\" needs walls made of curves (scene \"ogee\")",
+                    cfg.scene.name()
+                ),
+            });
+        }
         Ok(cfg)
     }
 

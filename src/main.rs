@@ -51,6 +51,11 @@ enum Command {
         /// VTU files under DIR/frames/, with DIR/frames.pvd to open them.
         #[arg(long, value_name = "N", default_value_t = 0)]
         frames: usize,
+        /// Ogee only: a free-surface profile to compare with, a CSV of x/Hd,
+        /// y/Hd (y up, crest at 0; an optional header line, # comments).
+        /// Adds profile_rmse_hd and straight_face_max_err_hd to metrics.json.
+        #[arg(long, value_name = "FILE.csv")]
+        reference: Option<PathBuf>,
     },
     /// Run a sweep: every run of SWEEP.toml into DIR/runs/<id>/, in parallel,
     /// skipping runs already complete (run it again to resume).
@@ -116,7 +121,8 @@ fn main() -> ExitCode {
             out,
             threads,
             frames,
-        } => match run_cmd(scene, variant, sets, out, RunOptions { threads, frames }) {
+            reference,
+        } => match run_cmd(scene, variant, sets, out, threads, frames, reference) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: {e:#}");
@@ -165,9 +171,32 @@ fn run_cmd(
     variant: Option<PathBuf>,
     sets: Vec<String>,
     out: PathBuf,
-    opts: RunOptions,
+    threads: Option<usize>,
+    frames: usize,
+    reference: Option<PathBuf>,
 ) -> anyhow::Result<()> {
     let cfg = RunConfig::load(&scene, variant.as_deref(), &sets)?;
+    let reference = match &reference {
+        Some(path) => {
+            anyhow::ensure!(
+                cfg.scene.name() == "ogee",
+                "--reference {}: only the ogee scene has a free-surface profile to compare",
+                path.display()
+            );
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+            Some(
+                mpsbench::reference::profile_csv(&text)
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?,
+            )
+        }
+        None => None,
+    };
+    let opts = RunOptions {
+        threads,
+        frames,
+        reference: reference.as_deref(),
+    };
     output::check_target(&out)?;
     if let Some(n) = opts.threads {
         anyhow::ensure!(n > 0, "--threads must be at least 1");
@@ -196,6 +225,7 @@ fn run_cmd(
     let headline = match cfg.scene.name() {
         "tank" => "pressure_l2_rel",
         "dam_break" => "front_rmse_z_shifted",
+        "ogee" => "discharge_coefficient",
         _ => "steps",
     };
     println!("{}", result.summary(headline));

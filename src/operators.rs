@@ -157,6 +157,22 @@ pub enum DummyGradient {
     Hydrostatic { rho: Real, gravity: Vec2 },
 }
 
+/// P̂_i of G1 (seed Eq. 9): the minimum of P over i and its non-dummy
+/// neighbours within re.
+#[inline]
+pub fn min_pressure_at(g: Geometry, rv: &RefValues, phi: &[Real], i: usize) -> Real {
+    let pi = g.pos[i];
+    let re2 = rv.re * rv.re;
+    let mut p_hat = phi[i];
+    for &j in g.nbr.of(i) {
+        let j = j as usize;
+        if g.kind[j] != Kind::Dummy && norm2(sub(g.pos[j], pi)) < re2 {
+            p_hat = p_hat.min(phi[j]);
+        }
+    }
+    p_hat
+}
+
 /// Gradient (d/n0) sum_j f_ij r_ij w(r_ij)/r_ij^2 of a scalar field at one
 /// particle, over every neighbour within re, with the pair factor of `G`.
 /// P̂_i (G1, seed Eq. 9) is the minimum over the non-dummy neighbours.
@@ -171,15 +187,11 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
     let pi = g.pos[i];
     let re2 = rv.re * rv.re;
     let p_i = phi[i];
-    let mut p_hat = p_i;
-    if G::USES_MIN {
-        for &j in g.nbr.of(i) {
-            let j = j as usize;
-            if g.kind[j] != Kind::Dummy && norm2(sub(g.pos[j], pi)) < re2 {
-                p_hat = p_hat.min(phi[j]);
-            }
-        }
-    }
+    let p_hat = if G::USES_MIN {
+        min_pressure_at(g, rv, phi, i)
+    } else {
+        p_i
+    };
     let mut s = [0.0, 0.0];
     for &j in g.nbr.of(i) {
         let j = j as usize;

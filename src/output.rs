@@ -125,7 +125,7 @@ fn write_files(dir: &Path, cfg: &RunConfig, out: &RunOutput) -> Result<(), Outpu
         let p = dir.join("frames.pvd");
         fs::write(&p, crate::vtu::pvd(&entries)).map_err(io(&p))?;
     }
-    for (name, svg) in &out.figures {
+    for (name, svg) in out.figures.iter().chain(&out.files) {
         let p = dir.join(name);
         fs::write(&p, svg).map_err(io(&p))?;
     }

@@ -80,6 +80,29 @@ impl Particles {
         self.pos.is_empty()
     }
 
+    /// Keeps the particles for which `keep(position, kind)` holds, in order
+    /// (stable, so runs stay deterministic).
+    pub fn retain(&mut self, keep: impl Fn(Vec2, Kind) -> bool) {
+        let mut w = 0;
+        for i in 0..self.len() {
+            if keep(self.pos[i], self.kind[i]) {
+                self.pos[w] = self.pos[i];
+                self.vel[w] = self.vel[i];
+                self.pressure[w] = self.pressure[i];
+                self.n[w] = self.n[i];
+                self.kind[w] = self.kind[i];
+                self.flag[w] = self.flag[i];
+                w += 1;
+            }
+        }
+        self.pos.truncate(w);
+        self.vel.truncate(w);
+        self.pressure.truncate(w);
+        self.n.truncate(w);
+        self.kind.truncate(w);
+        self.flag.truncate(w);
+    }
+
     /// Number of particles of one kind.
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()

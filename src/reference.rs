@@ -62,3 +62,46 @@ pub fn series(
     }
     Ok(out)
 }
+
+/// A two-column profile (x/Hd, y/Hd) given by a user: `#` comments, an
+/// optional header line, at least 2 points. Errors name the line.
+pub fn profile_csv(text: &str) -> Result<Vec<(f64, f64)>, ReferenceError> {
+    let mut out = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let nums: Option<Vec<f64>> = fields.iter().take(2).map(|f| f.parse().ok()).collect();
+        match nums {
+            Some(v) if v.len() == 2 && v.iter().all(|x| x.is_finite()) => out.push((v[0], v[1])),
+            _ if out.is_empty()
+                && fields.iter().any(|f| f.parse::<f64>().is_err())
+                && k == first_data_line(text) => {}
+            _ => {
+                return Err(ReferenceError(format!(
+                    "line {}: `{line}`: expected two numbers x/Hd, y/Hd",
+                    k + 1
+                )))
+            }
+        }
+    }
+    if out.len() < 2 {
+        return Err(ReferenceError(
+            "fewer than 2 points (x/Hd, y/Hd) in the reference profile".into(),
+        ));
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(out)
+}
+
+/// Index of the first line that is neither empty nor a comment (the header, if any).
+fn first_data_line(text: &str) -> usize {
+    text.lines()
+        .position(|l| {
+            let l = l.trim();
+            !l.is_empty() && !l.starts_with('#')
+        })
+        .unwrap_or(0)
+}

@@ -11,7 +11,7 @@ use crate::diagnostics::Divergence;
 use crate::kernel::{CubicSpline, Kernel, Standard, Wendland};
 use crate::operators::{GradientForm, MinPressure, Toyoda};
 use crate::particles::Kind;
-use crate::scenes::{dam_break, tank, SceneConfig};
+use crate::scenes::{dam_break, ogee, tank, SceneConfig};
 use crate::solver::Solver;
 use crate::vtu::Frame;
 
@@ -25,17 +25,21 @@ pub struct Progress {
 
 /// How to run, beyond the configuration: these do not change the physics.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct RunOptions {
+pub struct RunOptions<'a> {
     /// Threads of the run's own pool (default: all cores).
     pub threads: Option<usize>,
     /// Number of evenly spaced ParaView frames to keep (at k t_end / N, k = 1..N).
     pub frames: usize,
+    /// A measured or computed free-surface profile (x/Hd, y/Hd) to compare
+    /// the ogee's profile with (`--reference`); other scenes ignore it.
+    pub reference: Option<&'a [(f64, f64)]>,
 }
 
 /// What a scene's run function gets besides its own configuration.
 pub struct RunContext<'a> {
     pub variant: &'a Variant,
     pub frames: usize,
+    pub reference: Option<&'a [(f64, f64)]>,
     pub progress: &'a mut (dyn FnMut(Progress) + Send),
 }
 
@@ -56,6 +60,8 @@ pub struct RunOutput {
     pub timeseries: TimeSeries,
     /// (file name, SVG text).
     pub figures: Vec<(String, String)>,
+    /// Other result files, (file name, text), e.g. the ogee's CSV profiles.
+    pub files: Vec<(String, String)>,
     /// ParaView frames requested with [`RunOptions::frames`].
     pub frames: Vec<Frame>,
     pub divergence: Option<Divergence>,
@@ -106,7 +112,7 @@ impl RunOutput {
 /// that hand-off cost 45 % of a small tank's run time).
 pub fn run(
     cfg: &RunConfig,
-    opts: RunOptions,
+    opts: RunOptions<'_>,
     progress: &mut (dyn FnMut(Progress) + Send),
 ) -> Result<RunOutput, rayon::ThreadPoolBuildError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
@@ -114,51 +120,53 @@ pub fn run(
         builder = builder.num_threads(n);
     }
     let pool = builder.build()?;
-    Ok(pool.install(|| dispatch(cfg, opts.frames, progress)))
+    Ok(pool.install(|| dispatch(cfg, opts, progress)))
 }
 
 /// The one `match` that turns variant choices into types: every loop below
 /// it is monomorphised.
 fn dispatch(
     cfg: &RunConfig,
-    frames: usize,
+    opts: RunOptions,
     progress: &mut (dyn FnMut(Progress) + Send),
 ) -> RunOutput {
     match (cfg.variant.kernel, cfg.variant.gradient) {
         (KernelKind::Standard, GradientKind::MinPressure) => {
-            run_with::<Standard, MinPressure>(cfg, frames, progress)
+            run_with::<Standard, MinPressure>(cfg, opts, progress)
         }
         (KernelKind::Standard, GradientKind::Toyoda) => {
-            run_with::<Standard, Toyoda>(cfg, frames, progress)
+            run_with::<Standard, Toyoda>(cfg, opts, progress)
         }
         (KernelKind::Wendland, GradientKind::MinPressure) => {
-            run_with::<Wendland, MinPressure>(cfg, frames, progress)
+            run_with::<Wendland, MinPressure>(cfg, opts, progress)
         }
         (KernelKind::Wendland, GradientKind::Toyoda) => {
-            run_with::<Wendland, Toyoda>(cfg, frames, progress)
+            run_with::<Wendland, Toyoda>(cfg, opts, progress)
         }
         (KernelKind::Bspline, GradientKind::MinPressure) => {
-            run_with::<CubicSpline, MinPressure>(cfg, frames, progress)
+            run_with::<CubicSpline, MinPressure>(cfg, opts, progress)
         }
         (KernelKind::Bspline, GradientKind::Toyoda) => {
-            run_with::<CubicSpline, Toyoda>(cfg, frames, progress)
+            run_with::<CubicSpline, Toyoda>(cfg, opts, progress)
         }
     }
 }
 
 fn run_with<K: Kernel, G: GradientForm>(
     cfg: &RunConfig,
-    frames: usize,
+    opts: RunOptions,
     progress: &mut (dyn FnMut(Progress) + Send),
 ) -> RunOutput {
     let ctx = RunContext {
         variant: &cfg.variant,
-        frames,
+        frames: opts.frames,
+        reference: opts.reference,
         progress,
     };
     let mut out = match &cfg.scene {
         SceneConfig::Tank(c) => tank::run::<K, G>(c, ctx),
         SceneConfig::DamBreak(c) => dam_break::run::<K, G>(c, ctx),
+        SceneConfig::Ogee(c) => ogee::run::<K, G>(c, ctx),
     };
     let v = &cfg.variant;
     let m = &mut out.run_metrics;
@@ -186,7 +194,21 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
     interval: f64,
     columns: &[&str],
     ctx: RunContext,
+    sample: impl FnMut(&Solver<K, G, D>) -> Vec<f64>,
+) -> RunOutput {
+    drive_until(s, t_end, interval, columns, ctx, sample, |_| false)
+}
+
+/// [`drive`] with an early stop: `stop` is asked after every sample (the
+/// ogee scene stops at steady state plus its averaging window).
+pub fn drive_until<K: Kernel, G: GradientForm, D: Domain>(
+    s: &mut Solver<K, G, D>,
+    t_end: f64,
+    interval: f64,
+    columns: &[&str],
+    ctx: RunContext,
     mut sample: impl FnMut(&Solver<K, G, D>) -> Vec<f64>,
+    mut stop: impl FnMut(&Solver<K, G, D>) -> bool,
 ) -> RunOutput {
     let start = Instant::now();
     let mut ts = TimeSeries {
@@ -222,7 +244,7 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
         if !st.ppe_converged {
             unconverged += 1;
         }
-        let done = s.t >= t_end - 1e-12;
+        let mut done = s.t >= t_end - 1e-12;
         if s.t >= next_sample - 1e-12 || verdict.is_some() || done {
             let mut row = vec![
                 s.t,
@@ -238,6 +260,7 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
             while next_sample <= s.t + 1e-12 {
                 next_sample += interval;
             }
+            done |= stop(s);
         }
         while frames.len() < nframes && (s.t >= frame_time(frames.len() + 1) - 1e-12 || done) {
             frames.push(Frame::capture(s.t, &s.particles));
@@ -256,6 +279,9 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
         }
         if verdict.is_some() {
             divergence = verdict;
+            break;
+        }
+        if done {
             break;
         }
     }
@@ -306,6 +332,7 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
         scene_metrics: Map::new(),
         timeseries: ts,
         figures: Vec::new(),
+        files: Vec::new(),
         frames,
         divergence,
     }

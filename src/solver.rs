@@ -18,9 +18,12 @@ use crate::diagnostics::{Checks, Divergence, Guard, Limits};
 use crate::kernel::{Kernel, Radii};
 use crate::math::{dot, norm, norm2, scale, sub, Real, Vec2, G};
 use crate::neighbors::{CellList, NeighborList};
+use crate::open_boundary::OpenBoundary;
 use crate::operators::{self, DummyGradient, Geometry, GradientForm, DIM};
 use crate::particles::{Flag, Kind, Particles};
 use crate::ppe::{Assembly, LinearSolver, PpeInputs};
+use crate::wall_contact::WallContact;
+use crate::wall_weight::WallWeight;
 use rayon::prelude::*;
 
 pub use crate::math::RHO;
@@ -122,6 +125,10 @@ pub struct Solver<K: Kernel, G: GradientForm, D: Domain> {
     asm: Assembly,
     linear: LinearSolver,
     x: Vec<Real>,
+    /// Inflow and outflow, for scenes that have them (MPS_METHOD.md §4).
+    pub open: Option<OpenBoundary>,
+    /// BC-C wall-weight treatment, when the variant asks for it (§3.5).
+    pub wall_contact: Option<WallContact>,
     _ops: PhantomData<(K, G)>,
 }
 
@@ -151,10 +158,17 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             asm: Assembly::default(),
             linear,
             x: Vec::new(),
+            open: None,
+            wall_contact: None,
             _ops: PhantomData,
         };
         s.dt = s.next_dt();
         s
+    }
+
+    /// Switches on the BC-C wall-weight treatment with these tables.
+    pub fn set_wall_weight(&mut self, tables: WallWeight) {
+        self.wall_contact = Some(WallContact::new(tables, self.params.radii.re_max()));
     }
 
     /// Gravity vector with the ramp of §3.7 applied at time t.
@@ -189,6 +203,13 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let re_max = prm.radii.re_max();
         let p = &mut self.particles;
         let fluid = |kind: &[Kind], i: usize| kind[i] == Kind::Fluid;
+        // 0. Open boundaries: the buffer moved by the last step's dt; convert,
+        // insert and delete now, while no neighbour list refers to indices.
+        if let Some(ob) = &mut self.open {
+            ob.apply(p, self.last.dt);
+            ob.begin_step(p);
+        }
+        self.acc.resize(p.len(), [0.0, 0.0]);
 
         // 1. Neighbours at r^k, needed by the viscous term, the collision
         // model and (for all pressure particles) the S1 source's n^k.
@@ -252,6 +273,10 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     u[1] += dt * a[1];
                     r[0] += dt * u[0];
                     r[1] += dt * u[1];
+                } else if *k == Kind::Inflow {
+                    // Prescribed velocity U_in (§4): only the position moves.
+                    r[0] += dt * u[0];
+                    r[1] += dt * u[1];
                 }
             });
         // 3. Collision on (r*, u*).
@@ -272,6 +297,10 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         };
         // 5. Number density n*.
         operators::number_density::<K>(geo, prm.radii.n.re, |i| kind[i].has_pressure(), &mut p.n);
+        if let Some(wc) = &mut self.wall_contact {
+            wc.update(&self.domain, p, prm.l0, g);
+            wc.add_density(&mut p.n);
+        }
         // 6. Free-surface flags (rule F1) and ignored walls.
         set_flags::<K>(geo, &p.n, prm, &mut p.flag);
         if s1 {
@@ -309,6 +338,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 dummy: prm.dummy,
                 p_prev: &p.pressure,
                 gravity: g,
+                wall_rhs: self.wall_contact.as_ref().map(|w| w.rhs.as_slice()),
             },
         );
         let nu_count = self.asm.particle_of.len();
@@ -333,6 +363,9 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         }
         // 9. Correction: u' = -(dt/rho) grad P, u += u', r += dt u'.
         pressure_gradient::<K, G>(geo, &p.pressure, prm, g, &mut self.acc);
+        if let Some(wc) = &self.wall_contact {
+            wall_gradient::<G>(geo, wc, &p.pressure, prm, g, &mut self.acc);
+        }
         p.vel
             .par_iter_mut()
             .zip(p.pos.par_iter_mut())
@@ -346,6 +379,12 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     r[1] += dt * du[1];
                 }
             });
+        if let Some(wc) = &mut self.wall_contact {
+            wc.guard(&self.domain, p, prm.collision.restitution);
+        }
+        if let Some(ob) = &mut self.open {
+            ob.end_step(p);
+        }
         self.t += dt;
         self.step += 1;
         // 10. Diagnostics.
@@ -555,6 +594,36 @@ fn pressure_gradient<K: Kernel, G: GradientForm>(
             } else {
                 [0.0, 0.0]
             };
+        });
+}
+
+/// Adds the wall-weight part of <grad P>_i (`wall_contact`) for fluid particles.
+fn wall_gradient<G: GradientForm>(
+    geo: Geometry,
+    wc: &WallContact,
+    pressure: &[Real],
+    prm: &Params,
+    g: Vec2,
+    out: &mut [Vec2],
+) {
+    let rv = &prm.radii.grad;
+    let c = DIM / rv.n0;
+    out.par_iter_mut()
+        .with_min_len(crate::par::MIN_LEN)
+        .enumerate()
+        .for_each(|(i, o)| {
+            if geo.kind[i] != Kind::Fluid || !wc.delta[i].is_finite() {
+                return;
+            }
+            let p_i = pressure[i];
+            let p_hat = if G::USES_MIN {
+                operators::min_pressure_at(geo, rv, pressure, i)
+            } else {
+                p_i
+            };
+            let t = wc.gradient(i, G::pair(p_i, p_i, p_hat), RHO, g);
+            o[0] += c * t[0];
+            o[1] += c * t[1];
         });
 }
 

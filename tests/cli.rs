@@ -158,3 +158,38 @@ fn help_explains_every_option() {
         assert!(h.contains(opt), "run --help lacks {opt}");
     }
 }
+
+/// `--reference`: a malformed profile or a scene without a profile is an
+/// error naming the file, with nothing written.
+#[test]
+fn bad_reference_profiles_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    for (scene, csv, expect) in [
+        (
+            "benchmarks/ogee_b.toml",
+            "tests/fixtures/bad/profile_one_column.csv",
+            "line 3: `0.5`: expected two numbers",
+        ),
+        (
+            "benchmarks/tank.toml",
+            "tests/fixtures/bad/profile_one_column.csv",
+            "only the ogee scene",
+        ),
+        (
+            "benchmarks/ogee_b.toml",
+            "no_such_profile.csv",
+            "cannot read",
+        ),
+    ] {
+        let st = mpsbench()
+            .args(["run", scene, "--reference", csv, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert_eq!(st.status.code(), Some(2), "{scene} {csv}: {err}");
+        assert!(err.contains(expect) && err.contains(csv), "{err}");
+        assert!(!out.exists());
+    }
+}

@@ -88,6 +88,7 @@ fn short_dam_break_runs_and_writes_frames() {
         RunOptions {
             threads: Some(2),
             frames: 3,
+            reference: None,
         },
         &mut |_| {},
     )

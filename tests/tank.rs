@@ -14,10 +14,10 @@ fn coarse(extra: &[&str]) -> RunConfig {
 }
 
 /// Run options with `n` threads and no frames.
-fn threads(n: usize) -> RunOptions {
+fn threads(n: usize) -> RunOptions<'static> {
     RunOptions {
         threads: Some(n),
-        frames: 0,
+        ..RunOptions::default()
     }
 }
 

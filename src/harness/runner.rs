@@ -110,6 +110,7 @@ pub fn run_sweep(
                     RunOptions {
                         threads: Some(threads),
                         frames: 0,
+                        reference: None,
                     },
                     &mut |_| {},
                 )

@@ -54,6 +54,9 @@ pub struct PpeInputs<'a> {
     pub p_prev: &'a [Real],
     /// Gravity vector g (with the ramp applied).
     pub gravity: Vec2,
+    /// BC-C only: the missing dummies' D1 term per particle, (g·n̂) Z_L1
+    /// (`wall_contact`); the assembly adds a_L times it to b.
+    pub wall_rhs: Option<&'a [Real]>,
 }
 
 /// The assembled system and the map between unknowns and particles,
@@ -171,7 +174,7 @@ impl Assembly {
                 *b = match inp.divergence_source {
                     None => src * (inp.n[i] - n0) / n0,
                     Some((div, n_old)) => -div[i] / inp.dt + src * (n_old[i] - n0) / n0,
-                } + a_l * dummy_rhs;
+                } + a_l * (dummy_rhs + inp.wall_rhs.map_or(0.0, |w| w[i]));
             });
     }
 }

@@ -2,6 +2,9 @@
 //! (particles, domain, what the scene needs) and its own probes and metrics.
 
 pub mod dam_break;
+pub mod ogee;
+pub mod ogee_metrics;
+pub mod ogee_run;
 pub mod tank;
 
 use serde::{Deserialize, Serialize};
@@ -17,10 +20,12 @@ pub enum SceneConfig {
     Tank(tank::TankConfig),
     /// Dam break against Martin & Moyce 1952 (MPS_METHOD.md §6.2).
     DamBreak(dam_break::DamBreakConfig),
+    /// Flow over a WES ogee spillway with inflow and outflow (OGEE_SCENE.md).
+    Ogee(ogee::OgeeConfig),
 }
 
 /// The scene names a file may give.
-pub const SCENE_NAMES: &[&str] = &["tank", "dam_break"];
+pub const SCENE_NAMES: &[&str] = &["tank", "dam_break", "ogee"];
 
 impl SceneConfig {
     /// Reads a scene from a parsed TOML table; `file` names the source in errors.
@@ -70,13 +75,20 @@ impl SceneConfig {
         match self {
             SceneConfig::Tank(_) => "tank",
             SceneConfig::DamBreak(_) => "dam_break",
+            SceneConfig::Ogee(_) => "ogee",
         }
+    }
+
+    /// Walls made of curves (where the wall-weight treatment applies).
+    pub fn has_curved_walls(&self) -> bool {
+        matches!(self, SceneConfig::Ogee(_))
     }
 
     pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         match self {
             SceneConfig::Tank(c) => c.validate(origin),
             SceneConfig::DamBreak(c) => c.validate(origin),
+            SceneConfig::Ogee(c) => c.validate(origin),
         }
     }
 
@@ -85,6 +97,7 @@ impl SceneConfig {
         match self {
             SceneConfig::Tank(c) => c.l0(),
             SceneConfig::DamBreak(c) => c.l0(),
+            SceneConfig::Ogee(c) => c.l0(),
         }
     }
 
@@ -92,6 +105,7 @@ impl SceneConfig {
         match self {
             SceneConfig::Tank(c) => c.t_end,
             SceneConfig::DamBreak(c) => c.t_end,
+            SceneConfig::Ogee(c) => c.t_end,
         }
     }
 }

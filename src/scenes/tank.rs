@@ -513,6 +513,7 @@ pub fn example_ppe(h_over_l0: f64) -> Assembly {
             dummy: DummyPressure::Hydrostatic,
             p_prev: &p.pressure,
             gravity: [0.0, -G],
+            wall_rhs: None,
         },
     );
     asm

@@ -1,0 +1,309 @@
+//! The ogee run: particles and walls for the chosen wall treatment, the
+//! inflow buffer and outflow, the time loop with steady-state detection, and
+//! the metrics and figures of OGEE_SCENE.md and MPS_METHOD.md §6.3.
+
+use serde_json::{json, Map};
+
+use super::dam_break::main_cluster;
+use super::ogee::OgeeConfig;
+use super::ogee_metrics::{self as om, Profile, Steady, WallStations};
+use crate::boundary::{dummy_layers, staircase, Domain};
+use crate::config::WallKind;
+use crate::curve::PhiGrid;
+use crate::diagnostics::Limits;
+use crate::kernel::Kernel;
+use crate::math::{Real, Vec2, G};
+use crate::open_boundary::OpenBoundary;
+use crate::operators::GradientForm;
+use crate::particles::{Kind, Particles};
+use crate::run::{drive_until, RunContext, RunOutput};
+use crate::solver::{Params, Solver, RHO};
+use crate::wall_weight::WallWeight;
+use crate::walls::{self, CurveDomain, DensityCheck};
+
+/// Everything the builder makes.
+pub struct OgeeSetup {
+    pub particles: Particles,
+    pub domain: CurveDomain,
+    pub open: OpenBoundary,
+    /// n/n0 one spacing off the wall, §3.5 item 6.
+    pub density_check: DensityCheck,
+    /// Top of the initial reservoir and the inflow surface (m).
+    pub level: Real,
+    pub x_in: Real,
+    pub wall_weight: Option<WallWeight>,
+}
+
+/// Builds the scene for kernel `K` and the variant's wall treatment.
+pub fn build<K: Kernel>(c: &OgeeConfig, wall: WallKind, params: &Params) -> OgeeSetup {
+    let l0 = c.l0();
+    let hd = c.hd;
+    let p_floor = -c.p_over_hd * hd;
+    let re_max = params.radii.re_max();
+    let nd = dummy_layers(re_max / l0);
+    let x_face = c.x_face();
+    // The fluid lattice is aligned with the floor and the upstream face:
+    // x = x_face - (i + 1/2) l0, y = -P + (j + 1/2) l0; x_in lies on a
+    // lattice line between two columns.
+    let origin = [x_face - 0.5 * l0, p_floor + 0.5 * l0];
+    let x_in = x_face - ((x_face - c.x_in_over_hd * hd) / l0).round() * l0;
+    let x_out = c.x_out_over_hd * hd;
+    let columns = (re_max / l0).ceil() as usize;
+    let x_start = x_in - (columns + nd + 2) as Real * l0;
+    let x_end = x_out + (nd + 3) as Real * l0;
+    let geometry = c.geometry(x_start, x_end);
+    let curve = geometry
+        .curve()
+        .expect("the validated ogee configuration gives a valid curve");
+    let rows = ((c.p_over_hd * hd + c.head_guess()) / l0).round() as usize;
+    let level = p_floor + rows as Real * l0;
+    let lo = [x_start - l0, p_floor - (nd + 3) as Real * l0];
+    let hi = [x_end + l0, level.max(0.0) + 3.0 * hd];
+    let grid = PhiGrid::new(&curve, lo, hi, 0.25 * l0)
+        .expect("the scene's box is a valid grid (positive size)");
+    let domain = CurveDomain {
+        curve,
+        grid,
+        bounds: (lo, hi),
+    };
+    // Boundary particles first: their indices stay fixed while fluid is
+    // inserted and deleted behind them.
+    let mut p = Particles::default();
+    let in_box = |q: Vec2| q[0] > x_start + 0.25 * l0 && q[0] < x_end - 0.25 * l0;
+    match wall {
+        WallKind::Staircase => {
+            let i0 = ((origin[0] - lo[0]) / l0).floor() as i64;
+            let j0 = ((origin[1] - lo[1]) / l0).floor() as i64;
+            let ll = [origin[0] - i0 as Real * l0, origin[1] - j0 as Real * l0];
+            let nx = ((hi[0] - ll[0]) / l0).floor() as usize + 1;
+            let ny = ((hi[1] - ll[1]) / l0).floor() as usize + 1;
+            staircase(&domain, ll, l0, (nx, ny), nd, in_box, &mut p);
+        }
+        WallKind::Curved => {
+            walls::curved_layers(&domain.curve, l0, nd, in_box, &mut p);
+        }
+        WallKind::WallWeight => {
+            walls::curved_layers(&domain.curve, l0, 0, in_box, &mut p);
+        }
+    }
+    let conforming = wall != WallKind::Staircase;
+    let wall_weight =
+        (wall == WallKind::WallWeight).then(|| WallWeight::build::<K>(&params.radii, l0));
+    // The build-time check of §3.5 item 6, on an ideal fluid band along the
+    // whole wall between inflow and outflow.
+    let band = re_max + 2.0 * l0;
+    let check_lattice = walls::lattice(origin, l0, (lo, hi));
+    let fluid_layers = (re_max / l0).ceil() as usize + 1;
+    let check_fluid =
+        walls::fluid_next_to(&domain, l0, &check_lattice, conforming, fluid_layers, |q| {
+            q[0] > x_in && q[0] < x_out && domain.phi(q) < band
+        });
+    let density_check = walls::density_check::<K>(
+        &domain,
+        &p,
+        &check_fluid,
+        &params.radii,
+        l0,
+        wall_weight.as_ref(),
+        |q| q[0] > x_in + re_max && q[0] < x_out - re_max,
+    );
+    // The open boundaries and the initial reservoir, at rest, filled to the
+    // level of the inflow surface up to the crest (x <= 0).
+    let open = OpenBoundary::new(x_in, x_out, p_floor, rows, columns, l0, c.q, (lo, hi))
+        .with_sections(&[0.0, 2.0 * hd]);
+    let hydrostatic = |r: Vec2| RHO * G * (level - r[1]).max(0.0);
+    open.fill(&mut p, hydrostatic);
+    let fluid_lattice = walls::lattice(origin, l0, ([x_in, p_floor], [0.0, level]));
+    let fluid = walls::fluid_next_to(&domain, l0, &fluid_lattice, conforming, fluid_layers, |q| {
+        q[0] > x_in && q[0] <= 0.0 && q[1] < level
+    });
+    for r in fluid {
+        p.push(r, Kind::Fluid);
+    }
+    for (r, (k, pr)) in p.pos.iter().zip(p.kind.iter().zip(p.pressure.iter_mut())) {
+        if *k != Kind::Inflow && r[0] < 0.0 {
+            *pr = hydrostatic(*r);
+        }
+    }
+    OgeeSetup {
+        particles: p,
+        domain,
+        open,
+        density_check,
+        level,
+        x_in,
+        wall_weight,
+    }
+}
+
+pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunOutput {
+    let l0 = c.l0();
+    let hd = c.hd;
+    let variant = ctx.variant;
+    let reference = ctx.reference.map(|r| r.to_vec());
+    let p_floor = -c.p_over_hd * hd;
+    // U_ref: the free-fall speed at the toe, sqrt(2 g (P + H0)).
+    let drop = c.p_over_hd * hd + c.head_guess();
+    let u_ref = (2.0 * G * drop).sqrt();
+    let params = Params::new::<K>(variant, l0, c.t_ramp, u_ref);
+    let setup = build::<K>(c, variant.wall, &params);
+    let u_in = setup.open.u_in;
+    let fluid0 = (setup.particles.count(Kind::Fluid) + setup.particles.count(Kind::Inflow)) as Real;
+    // E_av [PROJ]: every particle that is or will be in the flow falling
+    // from the inflow surface to the floor, a generous bound.
+    let mass = RHO * l0 * l0 * fluid0 + RHO * c.q * c.t_end;
+    let limits = Limits {
+        u_cap: 3.0 * (2.0 * G * (setup.level - p_floor)).sqrt() + u_in,
+        e_available: mass * G * (setup.level - p_floor),
+        l0,
+        fixed_dt: variant.dt.is_some(),
+    };
+    let density_check = setup.density_check;
+    let (level, x_in) = (setup.level, setup.x_in);
+    let mut solver: Solver<K, Gr, CurveDomain> =
+        Solver::new(setup.particles, params, setup.domain, limits);
+    if let Some(ww) = setup.wall_weight {
+        solver.set_wall_weight(ww);
+    }
+    solver.open = Some(setup.open);
+    let q = solver.open.as_ref().map_or(c.q, |o| o.q());
+    let mut profile = Profile::new(-4.0 * hd, 8.0 * hd, l0);
+    let stations = WallStations::new(&solver.domain.curve, c, l0);
+    let mut wall_avg = stations.accumulator();
+    let mut steady = Steady::new(c, q);
+    let mut snaps: Vec<om::Snapshot> = Vec::new();
+    let mut targets = c.snapshot_times.clone();
+    targets.sort_by(f64::total_cmp);
+    let columns = [
+        "head_over_hd",
+        "q_x0",
+        "q_x2hd",
+        "fluid",
+        "inserted",
+        "deleted",
+    ];
+    let mut last_cross = [0i64; 2];
+    let mut last_t = 0.0;
+    let finished = std::cell::Cell::new(false);
+    let mut out = drive_until(
+        &mut solver,
+        c.t_end,
+        c.sample_interval,
+        &columns,
+        ctx,
+        |s| {
+            let p = &s.particles;
+            let cluster = main_cluster(&p.pos, &p.kind, &s.nbr, 1.5 * l0);
+            let prof = profile.measure(p, &cluster, l0);
+            let head = prof[0];
+            let ob = s.open.as_ref().expect("the ogee has open boundaries");
+            let dt = (s.t - last_t).max(1e-12);
+            let dq = |k: usize| (ob.crossings[k] - last_cross[k]) as Real * l0 * l0 / dt;
+            let (q0, q2) = (dq(0), dq(1));
+            last_cross = [ob.crossings[0], ob.crossings[1]];
+            last_t = s.t;
+            let fluid = p.count(Kind::Fluid);
+            steady.sample(s.t, head, &ob.crossings, ob.counts.converted, fluid, l0);
+            if steady.averaging() {
+                profile.accumulate(&prof);
+                wall_avg.add(&stations.measure(p, &s.domain.curve, l0));
+            }
+            finished.set(steady.done(s.t));
+            while snaps.len() < targets.len() && s.t >= targets[snaps.len()] {
+                snaps.push(om::Snapshot::capture(s.t, p));
+            }
+            vec![
+                head / hd,
+                q0,
+                q2,
+                p.count(Kind::Fluid) as Real,
+                ob.counts.inserted as Real,
+                ob.counts.deleted as Real,
+            ]
+        },
+        |_| finished.get(),
+    );
+    snaps.push(om::Snapshot::capture(solver.t, &solver.particles));
+    let ob = solver.open.as_ref().expect("the ogee has open boundaries");
+    let m = &mut out.scene_metrics;
+    // The profile in units of Hd, as OGEE_SCENE.md reports it.
+    let avg_profile: Vec<(Real, Real)> = profile
+        .average()
+        .into_iter()
+        .map(|(x, y)| (x / hd, y / hd))
+        .collect();
+    let window = steady.result(&ob.crossings, ob.counts.converted, l0);
+    let head = window.head;
+    m.insert("q_imposed".into(), json!(c.q));
+    m.insert("q_inflow".into(), json!(q));
+    m.insert("u_in".into(), json!(u_in));
+    m.insert("inflow_level_over_hd".into(), json!(level / hd));
+    m.insert("x_in_over_hd".into(), json!(x_in / hd));
+    m.insert("steady".into(), json!(window.steady));
+    m.insert("steady_time".into(), json!(window.steady_time));
+    m.insert("average_from".into(), json!(window.from));
+    m.insert("average_to".into(), json!(window.to));
+    m.insert("head_over_hd".into(), json!(head.map(|h| h / hd)));
+    let c_dis = head.filter(|h| *h > 0.0).map(|h| q / h.powf(1.5));
+    m.insert("discharge_coefficient".into(), json!(c_dis));
+    m.insert(
+        "cd".into(),
+        json!(c_dis.map(|c| c / (2.0 / 3.0 * (2.0 * G).sqrt()))),
+    );
+    m.insert("q_section_x0".into(), json!(window.q_sections[0]));
+    m.insert("q_section_x2hd".into(), json!(window.q_sections[1]));
+    m.insert("q_inflow_window".into(), json!(window.q_inflow));
+    let mbe = window
+        .q_sections
+        .iter()
+        .map(|qs| qs.map(|v| (v - q).abs() / q))
+        .try_fold(0.0f64, |a, e| e.map(|e| a.max(e)));
+    m.insert("mass_balance_error".into(), json!(mbe));
+    m.insert(
+        "open_boundary".into(),
+        serde_json::to_value(ob.counts).unwrap_or_default(),
+    );
+    m.insert("inserted".into(), json!(ob.counts.inserted));
+    m.insert("deleted".into(), json!(ob.counts.deleted));
+    m.insert("lost".into(), json!(ob.counts.lost));
+    m.insert(
+        "density_check".into(),
+        serde_json::to_value(density_check).unwrap_or_default(),
+    );
+    let wall_p = wall_avg.average();
+    m.insert(
+        "wall_pressure_roughness".into(),
+        json!(om::roughness(&wall_p, 5)),
+    );
+    if let Some(r) = &reference {
+        let e = om::profile_error(&avg_profile, r);
+        m.insert("profile_rmse_hd".into(), json!(e.rmse));
+        m.insert("straight_face_max_err_hd".into(), json!(e.face_max));
+        m.insert("straight_face_mean_err_hd".into(), json!(e.face_mean));
+        m.insert("reference_points_used".into(), json!(e.points));
+    }
+    let mut extra = Map::new();
+    extra.insert("profile_bins".into(), json!(avg_profile.len()));
+    m.extend(extra);
+    let outline = om::outline(&solver.domain.curve, hd, -4.5 * hd, 8.5 * hd);
+    out.files.push((
+        "free_surface.csv".into(),
+        om::xy_csv("x_over_hd,y_over_hd", &avg_profile),
+    ));
+    out.files.push((
+        "wall_pressure.csv".into(),
+        om::xy_csv("x_over_hd,p_over_rho_g_hd", &wall_p),
+    ));
+    out.figures.push((
+        "free_surface.svg".into(),
+        om::profile_figure(&avg_profile, &outline, reference.as_deref(), &window),
+    ));
+    out.figures.push((
+        "wall_pressure.svg".into(),
+        om::wall_pressure_figure(&wall_p),
+    ));
+    for s in &snaps {
+        out.figures.extend(s.figures(hd, drop, u_ref));
+    }
+    out
+}
