@@ -1,7 +1,9 @@
 //! The sweep harness: sweep files expanded into runs ([`sweep`]), run in
 //! parallel and resumably ([`runner`]), and reports read from the result
-//! folders only ([`report`]); a report never re-runs physics.
+//! folders only ([`report`], with the WC-MPS comparison of [`baseline`]);
+//! a report never re-runs physics.
 
+pub mod baseline;
 pub mod report;
 pub mod runner;
 pub mod sweep;

@@ -92,7 +92,7 @@ pub const TIMING_COLUMNS: &[&str] = &[
     "threads",
 ];
 
-fn cell(v: Option<&Value>) -> String {
+pub(crate) fn cell(v: Option<&Value>) -> String {
     match v {
         None | Some(Value::Null) => String::new(),
         Some(Value::String(s)) => s.clone(),
@@ -139,20 +139,24 @@ fn scene_metrics(scene: &str) -> (&'static str, &'static [&'static str]) {
                 "column_rmse_h",
             ],
         ),
+        "ogee" => (
+            "mass_balance_error",
+            &["mass_balance_error", "wall_pressure_roughness"],
+        ),
         _ => ("steps", &[]),
     }
 }
 
 /// Diverged runs stopped early: their errors and times are not comparable.
-fn diverged(r: &RunRecord) -> bool {
+pub(crate) fn diverged(r: &RunRecord) -> bool {
     r.metrics.get("diverged") == Some(&Value::Bool(true))
 }
 
-fn num(r: &RunRecord, k: &str) -> Option<f64> {
+pub(crate) fn num(r: &RunRecord, k: &str) -> Option<f64> {
     r.metrics.get(k).and_then(|v| v.as_f64())
 }
 
-fn label(r: &RunRecord) -> String {
+pub(crate) fn label(r: &RunRecord) -> String {
     if r.point.is_empty() {
         return r.id.clone();
     }
@@ -339,6 +343,9 @@ pub fn write_report(dir: &Path) -> Result<String, OutputError> {
     }
     if runs.iter().any(|r| r.point.contains_key(STABILITY_AXIS)) {
         md.push_str(&stability_section(&runs, &w)?);
+    }
+    if runs.iter().any(|r| r.scene == "ogee") {
+        md.push_str(&super::baseline::section(dir, &runs, &w)?);
     }
     w("report.md", &md)?;
     Ok(md)

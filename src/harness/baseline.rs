@@ -1,0 +1,173 @@
+//! The comparison against the WC-MPS baseline (issue 6, MPS_METHOD.md §5):
+//! for sweeps with ogee runs, the free-surface profiles of each case
+//! overlaid, the straight-face excess of every run against a reference
+//! profile, and the wall-pressure smoothness; for tank runs, the pressure
+//! noise. Read from the result folders, never re-run.
+
+use std::fs;
+use std::path::Path;
+
+use super::report::{cell, diverged, label, num, RunRecord};
+use crate::output::OutputError;
+use crate::plot;
+
+/// x/Hd range of the straight 60° face used for the excess (OGEE_SCENE.md).
+pub const FACE: (f64, f64) = (2.1, 3.2);
+
+/// A run's `free_surface.csv` (x/Hd, y/Hd), empty if missing.
+fn profile(dir: &Path, r: &RunRecord) -> Vec<(f64, f64)> {
+    let text = fs::read_to_string(dir.join("runs").join(&r.id).join("free_surface.csv"))
+        .unwrap_or_default();
+    text.lines()
+        .skip(1)
+        .filter_map(|l| {
+            let mut it = l.split(',').map(|v| v.trim().parse::<f64>().ok());
+            Some((it.next()??, it.next()??))
+        })
+        .collect()
+}
+
+/// Mean and max of y_s - y_ref over the face, with y_ref interpolated.
+pub fn face_excess(sim: &[(f64, f64)], reference: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let d: Vec<f64> = sim
+        .iter()
+        .filter(|p| (FACE.0..=FACE.1).contains(&p.0))
+        .filter_map(|&(x, y)| crate::scenes::dam_break::interpolate(reference, x).map(|yr| y - yr))
+        .collect();
+    if d.is_empty() {
+        return None;
+    }
+    let mean = d.iter().sum::<f64>() / d.len() as f64;
+    let max = d.iter().copied().fold(f64::MIN, f64::max);
+    Some((mean, max))
+}
+
+fn is_wc(r: &RunRecord) -> bool {
+    r.metrics
+        .get("pressure")
+        .and_then(|v| v.as_str())
+        .is_some_and(|p| p == "weakly_compressible")
+}
+
+/// The markdown section, writing its figures through `w`.
+pub fn section(
+    dir: &Path,
+    runs: &[RunRecord],
+    w: &dyn Fn(&str, &str) -> Result<(), OutputError>,
+) -> Result<String, OutputError> {
+    let mut md = String::from(
+        "\n## Comparison with the WC-MPS baseline\n\n\
+         WC-MPS runs are those with `pressure = weakly_compressible`. The straight-face excess is \
+         y_s - y_ref over x/Hd in [2.1, 3.2], mean and max, per run; y_ref is the profile of the \
+         steady I-MPS run with the smallest mass-balance error at the finest resolution of that \
+         case (named below; no measured profile of this crest is available). Wall-pressure \
+         roughness is the RMS deviation of p/(rho g Hd) along crest and face from its own moving \
+         average over 11 stations (one spacing apart).\n",
+    );
+    let ogee: Vec<&RunRecord> = runs.iter().filter(|r| r.scene == "ogee").collect();
+    let mut cases: Vec<f64> = ogee.iter().filter_map(|r| num(r, "q_imposed")).collect();
+    cases.sort_by(f64::total_cmp);
+    cases.dedup();
+    for q in cases {
+        let rs: Vec<&RunRecord> = ogee
+            .iter()
+            .copied()
+            .filter(|r| num(r, "q_imposed") == Some(q))
+            .collect();
+        let finest = rs
+            .iter()
+            .filter_map(|r| num(r, "l0"))
+            .fold(f64::MAX, f64::min);
+        let reference = rs
+            .iter()
+            .filter(|r| {
+                !is_wc(r)
+                    && !diverged(r)
+                    && r.metrics.get("steady") == Some(&serde_json::Value::Bool(true))
+                    && num(r, "l0") == Some(finest)
+            })
+            .min_by(|a, b| {
+                num(a, "mass_balance_error")
+                    .unwrap_or(f64::MAX)
+                    .total_cmp(&num(b, "mass_balance_error").unwrap_or(f64::MAX))
+            });
+        md.push_str(&format!("\n### Ogee, q = {q} m2/s ({} runs)\n\n", rs.len()));
+        let lines: Vec<(String, Vec<(f64, f64)>)> = rs
+            .iter()
+            .map(|r| (label(r), profile(dir, r)))
+            .filter(|l| !l.1.is_empty())
+            .collect();
+        let ref_profile = reference.map(|r| profile(dir, r)).unwrap_or_default();
+        let fig = format!("ogee_q{}_profiles.svg", q.to_string().replace('.', "_"));
+        w(
+            &fig,
+            &plot::lines_over_points(
+                &format!("Ogee q = {q} m2/s: time-averaged free surfaces"),
+                "x / Hd",
+                "y / Hd",
+                &lines,
+                ("", &[]),
+            ),
+        )?;
+        md.push_str(&format!("![profiles]({fig})\n\n"));
+        match reference {
+            Some(r) => md.push_str(&format!("y_ref: run `{}` ({}).\n\n", r.id, label(r))),
+            None => md.push_str("y_ref: none (no steady I-MPS run at the finest resolution).\n\n"),
+        }
+        md.push_str(
+            "| run | WC | diverged | steady | H/Hd | C | mass balance | face excess mean /Hd | face excess max /Hd | wall p roughness | steps | wall s |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        );
+        for r in &rs {
+            let ex = face_excess(&profile(dir, r), &ref_profile);
+            let f = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.4}"));
+            md.push_str(&format!(
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                label(r),
+                if is_wc(r) { "yes" } else { "no" },
+                cell(r.metrics.get("diverged")),
+                cell(r.metrics.get("steady")),
+                f(num(r, "head_over_hd")),
+                f(num(r, "discharge_coefficient")),
+                f(num(r, "mass_balance_error")),
+                f(ex.map(|e| e.0)),
+                f(ex.map(|e| e.1)),
+                f(num(r, "wall_pressure_roughness")),
+                cell(r.metrics.get("steps")),
+                f(num(r, "wall_seconds")),
+            ));
+        }
+    }
+    let tank: Vec<&RunRecord> = runs.iter().filter(|r| r.scene == "tank").collect();
+    if !tank.is_empty() {
+        md.push_str("\n### Tank: pressure noise\n\n| run | WC | diverged | pressure_noise_rel | pressure_l2_rel | steps | wall s |\n|---|---|---|---|---|---|---|\n");
+        for r in tank {
+            let f = |k: &str| num(r, k).map_or("-".into(), |v| format!("{v:.4}"));
+            md.push_str(&format!(
+                "| {} | {} | {} | {} | {} | {} | {} |\n",
+                label(r),
+                if is_wc(r) { "yes" } else { "no" },
+                cell(r.metrics.get("diverged")),
+                f("pressure_noise_rel"),
+                f("pressure_l2_rel"),
+                cell(r.metrics.get("steps")),
+                f("wall_seconds"),
+            ));
+        }
+    }
+    Ok(md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The excess is y_s - y_ref on the face only, interpolated in the reference.
+    #[test]
+    fn face_excess_uses_the_straight_face_only() {
+        let reference = [(0.0, 0.0), (4.0, -4.0)]; // y_ref = -x
+        let sim = [(1.0, 5.0), (2.2, -2.1), (3.0, -2.8), (3.5, 9.0)];
+        let (mean, max) = face_excess(&sim, &reference).unwrap();
+        assert!((mean - 0.15).abs() < 1e-12 && (max - 0.2).abs() < 1e-12);
+        assert!(face_excess(&[(1.0, 0.0)], &reference).is_none());
+    }
+}
