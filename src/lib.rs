@@ -35,4 +35,5 @@ pub mod reference;
 pub mod run;
 pub mod scenes;
 pub mod solver;
+pub mod timing;
 pub mod vtu;

@@ -13,6 +13,7 @@ use crate::operators::{GradientForm, MinPressure, Toyoda};
 use crate::particles::Kind;
 use crate::scenes::{dam_break, tank, SceneConfig};
 use crate::solver::Solver;
+use crate::timing::{self, Phase};
 use crate::vtu::Frame;
 
 /// Progress of a running simulation, reported to the caller's callback.
@@ -172,6 +173,22 @@ fn run_with<K: Kernel, G: GradientForm>(
     m.insert("t_end".into(), json!(cfg.scene.t_end()));
     m.insert("mpsbench_version".into(), json!(env!("CARGO_PKG_VERSION")));
     m.insert("threads".into(), json!(rayon::current_num_threads()));
+    // CPU-ms per particle per unit of t sqrt(g/H), H the initial water height.
+    let t_star = m.get("t_final").and_then(Value::as_f64).unwrap_or(0.0)
+        * (crate::math::G / cfg.scene.water_height()).sqrt();
+    let cpu = m.get("cpu_seconds").and_then(Value::as_f64).unwrap_or(0.0);
+    let np = m.get("particles").and_then(Value::as_f64).unwrap_or(1.0);
+    let nf = m
+        .get("fluid_particles")
+        .and_then(Value::as_f64)
+        .unwrap_or(1.0);
+    let per = |n: f64| 1e3 * cpu / n.max(1.0) / t_star.max(1e-12);
+    m.insert("water_height".into(), json!(cfg.scene.water_height()));
+    m.insert("cpu_ms_per_particle_per_unit_time".into(), json!(per(np)));
+    m.insert(
+        "cpu_ms_per_fluid_particle_per_unit_time".into(),
+        json!(per(nf)),
+    );
     out
 }
 
@@ -189,6 +206,8 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
     mut sample: impl FnMut(&Solver<K, G, D>) -> Vec<f64>,
 ) -> RunOutput {
     let start = Instant::now();
+    let cpu_start = timing::process_cpu_seconds();
+    let mut courant_max: f64 = 0.0;
     let mut ts = TimeSeries {
         header: ["t", "dt", "ppe_iterations", "kinetic_energy", "max_speed"]
             .iter()
@@ -210,7 +229,9 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
     let frame_time = |k: usize| t_end * k as f64 / nframes as f64;
     while s.t < t_end - 1e-12 {
         let verdict = s.step();
+        let mut lap = s.times.lap_start();
         let st = s.last;
+        courant_max = courant_max.max(st.max_speed * st.dt / s.params.l0);
         it_total += st.ppe_iterations;
         it_max = it_max.max(st.ppe_iterations);
         it_since += st.ppe_iterations;
@@ -254,12 +275,14 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
             });
             last_report = Instant::now();
         }
+        s.times.lap(Phase::Output, &mut lap);
         if verdict.is_some() {
             divergence = verdict;
             break;
         }
     }
     let wall = start.elapsed().as_secs_f64();
+    let cpu = timing::process_cpu_seconds() - cpu_start;
     let steps = s.step.max(1) as f64;
     let p = &s.particles;
     let mut m = Map::new();
@@ -274,10 +297,22 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
     m.insert("t_final".into(), json!(s.t));
     m.insert("dt_mean".into(), json!(dt_sum / steps));
     m.insert("wall_seconds".into(), json!(wall));
+    m.insert("cpu_seconds".into(), json!(cpu));
     m.insert(
         "particle_steps_per_second".into(),
         json!(p.len() as f64 * steps / wall.max(1e-9)),
     );
+    m.insert(
+        "particle_steps_per_cpu_second".into(),
+        json!(p.len() as f64 * steps / cpu.max(1e-9)),
+    );
+    m.insert(
+        "fluid_particle_steps_per_cpu_second".into(),
+        json!(p.count(Kind::Fluid) as f64 * steps / cpu.max(1e-9)),
+    );
+    m.insert("courant_max".into(), json!(courant_max));
+    m.insert("phase_seconds".into(), s.times.to_json(false));
+    m.insert("phase_cpu_seconds".into(), s.times.to_json(true));
     m.insert("ppe_iterations_mean".into(), json!(it_total as f64 / steps));
     m.insert("ppe_iterations_max".into(), json!(it_max));
     m.insert("ppe_unconverged_steps".into(), json!(unconverged));

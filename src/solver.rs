@@ -21,6 +21,7 @@ use crate::neighbors::{CellList, NeighborList};
 use crate::operators::{self, DummyGradient, Geometry, GradientForm, DIM};
 use crate::particles::{Flag, Kind, Particles};
 use crate::ppe::{Assembly, LinearSolver, PpeInputs};
+use crate::timing::{Phase, PhaseTimes};
 use rayon::prelude::*;
 
 pub use crate::math::RHO;
@@ -111,6 +112,8 @@ pub struct Solver<K: Kernel, G: GradientForm, D: Domain> {
     /// Interior flag of 6.x metrics: Inner fluid with no Surface, Wall or
     /// Dummy neighbour within 1.5 l0 (set every step).
     pub interior: Vec<bool>,
+    /// Wall and CPU seconds per phase of the step, accumulated over the run.
+    pub times: PhaseTimes,
     cells: CellList,
     /// Neighbours at the predicted positions r* (radius re_max).
     pub nbr: NeighborList,
@@ -142,6 +145,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             guard: Guard::default(),
             last: StepStats::default(),
             interior: vec![false; n],
+            times: PhaseTimes::default(),
             cells: CellList::default(),
             nbr: NeighborList::default(),
             nbr_old: NeighborList::default(),
@@ -183,6 +187,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
 
     /// Advances one step; `Some` when the step made the run diverge.
     pub fn step(&mut self) -> Option<Divergence> {
+        let mut lap = self.times.lap_start();
         let dt = self.dt;
         let g = self.gravity(self.t + dt);
         let prm = &self.params;
@@ -205,6 +210,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 }
             });
         }
+        self.times.lap(Phase::Neighbors, &mut lap);
         if s1 {
             let geo = Geometry {
                 pos: &p.pos,
@@ -220,6 +226,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 &mut self.n_old,
             );
         }
+        self.times.lap(Phase::DensityFlags, &mut lap);
         // 2. Predictor: u* = u + dt (g + nu lap u), r* = r + dt u*.
         if viscous {
             let geo = Geometry {
@@ -254,17 +261,20 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     r[1] += dt * u[1];
                 }
             });
+        self.times.lap(Phase::Predictor, &mut lap);
         // 3. Collision on (r*, u*).
         let collisions = if prm.collision.enabled {
             collide(p, &self.nbr_old, &prm.collision, prm.l0, dt)
         } else {
             0
         };
+        self.times.lap(Phase::Collision, &mut lap);
         // 4. Neighbours at r*.
         self.cells.build(&p.pos, re_max);
         let kind = &p.kind;
         self.nbr
             .build(&self.cells, &p.pos, re_max, |i| kind[i].has_pressure());
+        self.times.lap(Phase::Neighbors, &mut lap);
         let geo = Geometry {
             pos: &p.pos,
             kind: &p.kind,
@@ -290,6 +300,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 });
             let _ = pos;
         }
+        self.times.lap(Phase::DensityFlags, &mut lap);
         // 7. PPE.
         self.asm.assemble::<K>(
             geo,
@@ -311,6 +322,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 gravity: g,
             },
         );
+        self.times.lap(Phase::Assembly, &mut lap);
         let nu_count = self.asm.particle_of.len();
         self.x.resize(nu_count, 0.0);
         for (x, &i) in self.x.iter_mut().zip(&self.asm.particle_of) {
@@ -319,6 +331,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let stats = self
             .linear
             .solve(&self.asm.matrix, &self.asm.rhs, &mut self.x);
+        self.times.lap(Phase::Solve, &mut lap);
         // 8. Pressures and the clamp (C1).
         p.pressure.iter_mut().for_each(|v| *v = 0.0);
         let mut clamped = 0;
@@ -346,6 +359,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     r[1] += dt * du[1];
                 }
             });
+        self.times.lap(Phase::Correction, &mut lap);
         self.t += dt;
         self.step += 1;
         // 10. Diagnostics.
@@ -375,6 +389,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         };
         let verdict = self.guard.check(&checks, &self.limits, self.step, self.t);
         self.dt = self.next_dt();
+        self.times.lap(Phase::Diagnostics, &mut lap);
         verdict
     }
 

@@ -46,6 +46,12 @@ fn run_writes_all_results() {
         "t_end",
         "wall_seconds",
         "particle_steps_per_second",
+        "cpu_seconds",
+        "threads",
+        "courant_max",
+        "phase_seconds",
+        "phase_cpu_seconds",
+        "cpu_ms_per_particle_per_unit_time",
         "ppe_iterations_mean",
         "diverged",
         "diverged_reason",
@@ -57,6 +63,18 @@ fn run_writes_all_results() {
     ] {
         assert!(m.get(k).is_some(), "metrics.json lacks {k}");
     }
+    // One entry per phase, and the phases account for the run's wall time.
+    let phases = m["phase_seconds"].as_object().unwrap();
+    for ph in mpsbench::timing::Phase::ALL {
+        assert!(
+            phases.contains_key(ph.name()),
+            "phase {} missing",
+            ph.name()
+        );
+    }
+    let sum: f64 = phases.values().map(|v| v.as_f64().unwrap()).sum();
+    let wall = m["wall_seconds"].as_f64().unwrap();
+    assert!(sum <= wall * 1.0001 && sum >= 0.8 * wall, "{sum} vs {wall}");
     let resolved = std::fs::read_to_string(out.join("resolved.toml")).unwrap();
     assert!(resolved.contains("h_over_l0 = 10"), "{resolved}");
     let svg = std::fs::read_to_string(out.join("pressure_vs_depth.svg")).unwrap();

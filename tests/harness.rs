@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use mpsbench::harness::report::TIMING_COLUMNS;
+use mpsbench::harness::report::is_timing_column;
 use mpsbench::harness::sweep::{shard, Plan, SweepFile};
 
 fn plan(path: &str) -> Plan {
@@ -119,7 +119,7 @@ fn stable_results(dir: &Path) -> Vec<Vec<String>> {
     let mut rd = csv::Reader::from_path(dir.join("results.csv")).unwrap();
     let header: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
     let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !TIMING_COLUMNS.contains(&header[i].as_str()))
+        .filter(|&i| !is_timing_column(&header[i]))
         .collect();
     let mut rows = vec![keep.iter().map(|&i| header[i].clone()).collect::<Vec<_>>()];
     for r in rd.records() {

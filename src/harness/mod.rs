@@ -2,6 +2,7 @@
 //! parallel and resumably ([`runner`]), and reports read from the result
 //! folders only ([`report`]); a report never re-runs physics.
 
+pub mod cost;
 pub mod report;
 pub mod runner;
 pub mod sweep;

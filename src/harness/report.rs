@@ -90,7 +90,21 @@ pub const TIMING_COLUMNS: &[&str] = &[
     "provenance.cores",
     "provenance.threads",
     "threads",
+    "cpu_seconds",
+    "particle_steps_per_cpu_second",
+    "fluid_particle_steps_per_cpu_second",
+    "cpu_ms_per_particle_per_unit_time",
+    "cpu_ms_per_fluid_particle_per_unit_time",
 ];
+
+/// Whether a `results.csv` column is a cost measurement (changes from one
+/// run of the same configuration to the next): [`TIMING_COLUMNS`] and the
+/// per-phase times `phase_seconds.*`, `phase_cpu_seconds.*`.
+pub fn is_timing_column(c: &str) -> bool {
+    TIMING_COLUMNS.contains(&c)
+        || c.starts_with("phase_seconds.")
+        || c.starts_with("phase_cpu_seconds.")
+}
 
 fn cell(v: Option<&Value>) -> String {
     match v {
@@ -237,6 +251,7 @@ pub fn write_report(dir: &Path) -> Result<String, OutputError> {
                 labels[i], pts[i].1, pts[i].0
             ));
         }
+        md.push_str(&super::cost::cost_section(&rs, label));
         // Headline metric against each axis, one colour per value of another axis.
         let axes: Vec<String> = {
             let mut a: Vec<String> = Vec::new();

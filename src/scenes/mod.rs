@@ -88,6 +88,15 @@ impl SceneConfig {
         }
     }
 
+    /// H: the initial water height (tank depth, dam-break column height),
+    /// the length of the time scale sqrt(H/g) of the cost metrics.
+    pub fn water_height(&self) -> f64 {
+        match self {
+            SceneConfig::Tank(c) => c.depth,
+            SceneConfig::DamBreak(c) => c.column_height,
+        }
+    }
+
     pub fn t_end(&self) -> f64 {
         match self {
             SceneConfig::Tank(c) => c.t_end,
