@@ -5,6 +5,8 @@
 pub mod cost;
 pub mod report;
 pub mod runner;
+pub mod scaling;
+pub mod scaling_report;
 pub mod sweep;
 
 use serde_json::{json, Value};

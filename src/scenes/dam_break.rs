@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 
 use crate::boundary::{dummy_layers, BoxDomain};
-use crate::config::ConfigError;
+use crate::config::{ConfigError, Variant};
 use crate::diagnostics::Limits;
 use crate::kernel::Kernel;
 use crate::math::{norm2, sub, Real, Vec2, G};
@@ -376,10 +376,13 @@ struct Snapshot {
     walls: Vec<(f64, f64)>,
 }
 
-/// Runs the dam break with kernel `K` and gradient form `Gr`.
-pub fn run<K: Kernel, Gr: GradientForm>(c: &DamBreakConfig, ctx: RunContext) -> RunOutput {
+/// The dam-break solver at t = 0 (particles, domain, limits), as `run`
+/// starts it; benches and the scaling study step it directly.
+pub fn solver<K: Kernel, Gr: GradientForm>(
+    c: &DamBreakConfig,
+    variant: &Variant,
+) -> Solver<K, Gr, BoxDomain> {
     let l0 = c.l0();
-    let variant = ctx.variant;
     let u_ref = (2.0 * G * c.column_height).sqrt();
     let params = Params::new::<K>(variant, l0, 0.0, u_ref);
     let nd = dummy_layers(params.radii.re_max() / l0);
@@ -395,7 +398,13 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &DamBreakConfig, ctx: RunContext) -> 
         l0,
         fixed_dt: variant.dt.is_some(),
     };
-    let mut solver: Solver<K, Gr, BoxDomain> = Solver::new(particles, params, c.domain(), limits);
+    Solver::new(particles, params, c.domain(), limits)
+}
+
+/// Runs the dam break with kernel `K` and gradient form `Gr`.
+pub fn run<K: Kernel, Gr: GradientForm>(c: &DamBreakConfig, ctx: RunContext) -> RunOutput {
+    let l0 = c.l0();
+    let mut solver = solver::<K, Gr>(c, ctx.variant);
     let re_lap = solver.params.radii.lap.re;
     let (mut front, mut column) = (vec![(0.0, 1.0)], vec![(0.0, 1.0)]);
     let mut peaks = vec![0.0f64; c.pressure_probes.len()];

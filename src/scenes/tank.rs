@@ -7,7 +7,7 @@ use serde_json::{json, Map, Value};
 
 use crate::boundary::{dummy_layers, BoxDomain};
 use crate::config::ConfigError;
-use crate::config::DummyPressure;
+use crate::config::{DummyPressure, Variant};
 use crate::diagnostics::Limits;
 use crate::kernel::Kernel;
 use crate::kernel::{Radii, Standard};
@@ -272,10 +272,13 @@ fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, BoxDomain>, c: &TankCo
     }
 }
 
-/// Runs the tank with kernel `K` and gradient form `Gr`.
-pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunOutput {
+/// The tank solver at t = 0 (particles, domain, limits), as `run` starts
+/// it; benches and the scaling study step it directly.
+pub fn solver<K: Kernel, Gr: GradientForm>(
+    c: &TankConfig,
+    variant: &Variant,
+) -> Solver<K, Gr, BoxDomain> {
     let l0 = c.l0();
-    let variant = ctx.variant;
     let params = Params::new::<K>(variant, l0, c.t_ramp, (G * c.depth).sqrt());
     let nd = dummy_layers(params.radii.re_max() / l0);
     let particles = build(c, nd);
@@ -290,7 +293,13 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
         l0,
         fixed_dt: variant.dt.is_some(),
     };
-    let mut solver: Solver<K, Gr, BoxDomain> = Solver::new(particles, params, domain, limits);
+    Solver::new(particles, params, domain, limits)
+}
+
+/// Runs the tank with kernel `K` and gradient form `Gr`.
+pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunOutput {
+    let l0 = c.l0();
+    let mut solver = solver::<K, Gr>(c, ctx.variant);
     let y0 = surface_height(&solver.particles, c.width, l0, solver.params.radii.lap.re);
     let mut acc = Accum::default();
     let t_avg = 0.5 * c.t_end;

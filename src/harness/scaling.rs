@@ -1,0 +1,231 @@
+//! The scaling study (issue 8): cost per step against the particle count N
+//! for a scene at a ladder of resolutions, the share of each phase, peak
+//! memory per particle and the log-log slope of cost per step against N.
+//!
+//! Each point builds the scene's solver at one resolution, takes
+//! `warmup` steps (buffers grow to size), resets the phase timers and times
+//! `steps` more. At 10^6 particles only a few steps fit, so a point measures
+//! cost per step at the start of the run (for the dam break the column has
+//! barely moved; the pressure solve is warm-started from the hydrostatic
+//! initial state). Points run in ascending N in one process, so the
+//! high-water mark of the resident set after a point is that point's peak.
+
+use serde::Serialize;
+use serde_json::{json, Value};
+
+use crate::boundary::Domain;
+use crate::config::{GradientKind, KernelKind, RunConfig};
+use crate::kernel::{CubicSpline, Kernel, Standard, Wendland};
+use crate::math::G;
+use crate::operators::{GradientForm, MinPressure, Toyoda};
+use crate::particles::Kind;
+use crate::scenes::{dam_break, tank, SceneConfig};
+use crate::solver::Solver;
+use crate::timing::{self, Phase, PhaseTimes};
+
+/// One measured resolution.
+#[derive(Clone, Debug, Serialize)]
+pub struct Point {
+    pub scene: String,
+    /// H/l0 (tank) or column height / l0 (dam break).
+    pub h_over_l0: f64,
+    pub particles: usize,
+    pub fluid_particles: usize,
+    pub threads: usize,
+    /// Timed steps (after the warm-up).
+    pub steps: usize,
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+    pub dt_mean: f64,
+    pub ppe_iterations_mean: f64,
+    pub courant_max: f64,
+    /// CPU seconds per phase over the timed steps.
+    pub phase_cpu_seconds: Vec<(String, f64)>,
+    /// High-water mark of the process resident set after this point (bytes).
+    pub peak_rss_bytes: u64,
+    /// That mark less the resident set before the study started (bytes).
+    pub peak_rss_above_start_bytes: u64,
+}
+
+impl Point {
+    /// CPU seconds per step.
+    pub fn cpu_per_step(&self) -> f64 {
+        self.cpu_seconds / self.steps.max(1) as f64
+    }
+
+    /// Particle-steps (all particles) per CPU-second.
+    pub fn particle_steps_per_cpu_second(&self) -> f64 {
+        self.particles as f64 / self.cpu_per_step().max(1e-12)
+    }
+
+    /// CPU-ms per particle to advance one unit of t sqrt(g/H) at the
+    /// measured mean dt; `h` is the water height (m).
+    pub fn cpu_ms_per_particle_per_unit_time(&self, h: f64) -> f64 {
+        let steps_per_unit = (h / G).sqrt() / self.dt_mean.max(1e-300);
+        1e3 * self.cpu_per_step() * steps_per_unit / self.particles.max(1) as f64
+    }
+
+    pub fn to_json(&self, h: f64) -> Value {
+        let mut v = serde_json::to_value(self).unwrap_or(Value::Null);
+        if let Value::Object(m) = &mut v {
+            m.insert("cpu_seconds_per_step".into(), json!(self.cpu_per_step()));
+            m.insert(
+                "particle_steps_per_cpu_second".into(),
+                json!(self.particle_steps_per_cpu_second()),
+            );
+            m.insert(
+                "cpu_ms_per_particle_per_unit_time".into(),
+                json!(self.cpu_ms_per_particle_per_unit_time(h)),
+            );
+            m.insert(
+                "peak_rss_above_start_bytes_per_particle".into(),
+                json!(self.peak_rss_above_start_bytes as f64 / self.particles.max(1) as f64),
+            );
+        }
+        v
+    }
+}
+
+/// Current resident set of this process (bytes), from /proc/self/statm;
+/// 0 where that file does not exist.
+pub fn current_rss_bytes() -> u64 {
+    std::fs::read_to_string("/proc/self/statm")
+        .ok()
+        .and_then(|s| s.split_whitespace().nth(1)?.parse::<u64>().ok())
+        .map(|pages| pages * 4096)
+        .unwrap_or(0)
+}
+
+/// The configuration at resolution `h_over_l0` (H/l0 for the tank, column
+/// height / l0 for the dam break).
+pub fn at_resolution(cfg: &RunConfig, h_over_l0: f64) -> RunConfig {
+    let mut c = cfg.clone();
+    match &mut c.scene {
+        SceneConfig::Tank(t) => t.h_over_l0 = h_over_l0,
+        SceneConfig::DamBreak(d) => d.a_over_l0 = h_over_l0 * d.column_width / d.column_height,
+    }
+    c
+}
+
+/// Measures one point: `warmup` untimed steps, then `steps` timed ones, on
+/// the current rayon pool. `rss_start` is the resident set before the study.
+pub fn measure(cfg: &RunConfig, warmup: usize, steps: usize, rss_start: u64) -> Point {
+    macro_rules! go {
+        ($k:ty, $g:ty) => {
+            measure_with::<$k, $g>(cfg, warmup, steps, rss_start)
+        };
+    }
+    match (cfg.variant.kernel, cfg.variant.gradient) {
+        (KernelKind::Standard, GradientKind::MinPressure) => go!(Standard, MinPressure),
+        (KernelKind::Standard, GradientKind::Toyoda) => go!(Standard, Toyoda),
+        (KernelKind::Wendland, GradientKind::MinPressure) => go!(Wendland, MinPressure),
+        (KernelKind::Wendland, GradientKind::Toyoda) => go!(Wendland, Toyoda),
+        (KernelKind::Bspline, GradientKind::MinPressure) => go!(CubicSpline, MinPressure),
+        (KernelKind::Bspline, GradientKind::Toyoda) => go!(CubicSpline, Toyoda),
+    }
+}
+
+fn measure_with<K: Kernel, Gr: GradientForm>(
+    cfg: &RunConfig,
+    warmup: usize,
+    steps: usize,
+    rss_start: u64,
+) -> Point {
+    match &cfg.scene {
+        SceneConfig::Tank(c) => {
+            let s = tank::solver::<K, Gr>(c, &cfg.variant);
+            time_steps(s, cfg, c.depth / c.l0(), warmup, steps, rss_start)
+        }
+        SceneConfig::DamBreak(c) => {
+            let s = dam_break::solver::<K, Gr>(c, &cfg.variant);
+            time_steps(s, cfg, c.column_height / c.l0(), warmup, steps, rss_start)
+        }
+    }
+}
+
+fn time_steps<K: Kernel, Gr: GradientForm, D: Domain>(
+    mut s: Solver<K, Gr, D>,
+    cfg: &RunConfig,
+    h_over_l0: f64,
+    warmup: usize,
+    steps: usize,
+    rss_start: u64,
+) -> Point {
+    for _ in 0..warmup {
+        s.step();
+    }
+    s.times = PhaseTimes::default();
+    let (mut it, mut dt, mut courant, mut done) = (0usize, 0.0, 0.0f64, 0usize);
+    let wall0 = std::time::Instant::now();
+    let cpu0 = timing::process_cpu_seconds();
+    for _ in 0..steps {
+        let verdict = s.step();
+        done += 1;
+        it += s.last.ppe_iterations;
+        dt += s.last.dt;
+        courant = courant.max(s.last.max_speed * s.last.dt / s.params.l0);
+        if verdict.is_some() {
+            break;
+        }
+    }
+    let cpu = timing::process_cpu_seconds() - cpu0;
+    let wall = wall0.elapsed().as_secs_f64();
+    let peak = timing::peak_rss_bytes();
+    let n = done.max(1) as f64;
+    Point {
+        scene: cfg.scene.name().into(),
+        h_over_l0,
+        particles: s.particles.len(),
+        fluid_particles: s.particles.count(Kind::Fluid),
+        threads: rayon::current_num_threads(),
+        steps: done,
+        cpu_seconds: cpu,
+        wall_seconds: wall,
+        dt_mean: dt / n,
+        ppe_iterations_mean: it as f64 / n,
+        courant_max: courant,
+        phase_cpu_seconds: Phase::ALL
+            .iter()
+            .map(|p| (p.name().to_string(), s.times.cpu(*p)))
+            .collect(),
+        peak_rss_bytes: peak,
+        peak_rss_above_start_bytes: peak.saturating_sub(rss_start),
+    }
+}
+
+/// Least-squares slope of log y against log x over the points with
+/// `lo <= x <= hi` (None with fewer than two).
+pub fn loglog_slope(pts: &[(f64, f64)], lo: f64, hi: f64) -> Option<f64> {
+    let sel: Vec<(f64, f64)> = pts
+        .iter()
+        .filter(|(x, y)| *x >= lo && *x <= hi && *x > 0.0 && *y > 0.0)
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    if sel.len() < 2 {
+        return None;
+    }
+    let n = sel.len() as f64;
+    let (mx, my) = (
+        sel.iter().map(|p| p.0).sum::<f64>() / n,
+        sel.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = sel.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = sel.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slope_of_a_power_law() {
+        let pts: Vec<(f64, f64)> = [1e3, 1e4, 1e5, 1e6]
+            .iter()
+            .map(|&x: &f64| (x, 3.0 * x.powf(1.2)))
+            .collect();
+        let s = loglog_slope(&pts, 1e4, 1e6).unwrap();
+        assert!((s - 1.2).abs() < 1e-9);
+        assert!(loglog_slope(&pts, 2e6, 3e6).is_none());
+    }
+}
