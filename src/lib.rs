@@ -37,6 +37,7 @@ pub mod reference;
 pub mod run;
 pub mod scenes;
 pub mod solver;
+pub mod timing;
 pub mod vtu;
 pub mod wall_contact;
 pub mod wall_weight;

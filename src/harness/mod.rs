@@ -4,8 +4,11 @@
 //! a report never re-runs physics.
 
 pub mod baseline;
+pub mod cost;
 pub mod report;
 pub mod runner;
+pub mod scaling;
+pub mod scaling_report;
 pub mod sweep;
 
 use serde_json::{json, Value};

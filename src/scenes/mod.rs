@@ -101,6 +101,16 @@ impl SceneConfig {
         }
     }
 
+    /// H: the initial water height (tank depth, dam-break column height),
+    /// the length of the time scale sqrt(H/g) of the cost metrics.
+    pub fn water_height(&self) -> f64 {
+        match self {
+            SceneConfig::Tank(c) => c.depth,
+            SceneConfig::DamBreak(c) => c.column_height,
+            SceneConfig::Ogee(c) => c.p_over_hd * c.hd + c.head_guess(),
+        }
+    }
+
     pub fn t_end(&self) -> f64 {
         match self {
             SceneConfig::Tank(c) => c.t_end,

@@ -8,7 +8,7 @@ use super::dam_break::main_cluster;
 use super::ogee::OgeeConfig;
 use super::ogee_metrics::{self as om, Profile, Steady, WallStations};
 use crate::boundary::{dummy_layers, staircase, Domain};
-use crate::config::WallKind;
+use crate::config::{Variant, WallKind};
 use crate::curve::PhiGrid;
 use crate::diagnostics::Limits;
 use crate::kernel::Kernel;
@@ -136,14 +136,23 @@ pub fn build<K: Kernel>(c: &OgeeConfig, wall: WallKind, params: &Params) -> Ogee
     }
 }
 
-pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunOutput {
+/// The ready solver and what the run reports about its set-up.
+pub struct OgeeSolver<K: Kernel, Gr: GradientForm> {
+    pub solver: Solver<K, Gr, CurveDomain>,
+    pub density_check: DensityCheck,
+    pub level: Real,
+    pub x_in: Real,
+    /// P + H0, the initial drop from the inflow surface to the floor (m).
+    pub drop: Real,
+    /// U_ref = sqrt(2 g (P + H0)), the free-fall speed at the toe.
+    pub u_ref: Real,
+}
+
+/// Builds the ogee solver for kernel `K`, gradient `Gr` and the variant.
+pub fn solver<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, variant: &Variant) -> OgeeSolver<K, Gr> {
     let l0 = c.l0();
-    let hd = c.hd;
-    let variant = ctx.variant;
-    let reference = ctx.reference.map(|r| r.to_vec());
-    let p_floor = -c.p_over_hd * hd;
-    // U_ref: the free-fall speed at the toe, sqrt(2 g (P + H0)).
-    let drop = c.p_over_hd * hd + c.head_guess();
+    let p_floor = -c.p_over_hd * c.hd;
+    let drop = c.p_over_hd * c.hd + c.head_guess();
     let u_ref = (2.0 * G * drop).sqrt();
     let params = Params::new::<K>(variant, l0, c.t_ramp, u_ref);
     let setup = build::<K>(c, variant.wall, &params);
@@ -158,14 +167,36 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunO
         l0,
         fixed_dt: variant.dt.is_some(),
     };
-    let density_check = setup.density_check;
-    let (level, x_in) = (setup.level, setup.x_in);
     let mut solver: Solver<K, Gr, CurveDomain> =
         Solver::new(setup.particles, params, setup.domain, limits);
     if let Some(ww) = setup.wall_weight {
         solver.set_wall_weight(ww);
     }
     solver.open = Some(setup.open);
+    OgeeSolver {
+        solver,
+        density_check: setup.density_check,
+        level: setup.level,
+        x_in: setup.x_in,
+        drop,
+        u_ref,
+    }
+}
+
+pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunOutput {
+    let l0 = c.l0();
+    let hd = c.hd;
+    let reference = ctx.reference.map(|r| r.to_vec());
+    let built = solver::<K, Gr>(c, ctx.variant);
+    let (density_check, level, x_in, drop, u_ref) = (
+        built.density_check,
+        built.level,
+        built.x_in,
+        built.drop,
+        built.u_ref,
+    );
+    let mut solver = built.solver;
+    let u_in = solver.open.as_ref().map_or(0.0, |o| o.u_in);
     let q = solver.open.as_ref().map_or(c.q, |o| o.q());
     let mut profile = Profile::new(-4.0 * hd, 8.0 * hd, l0);
     let stations = WallStations::new(&solver.domain.curve, c, l0);
