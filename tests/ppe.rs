@@ -17,9 +17,9 @@ fn matrix_is_symmetric_with_sorted_rows() {
         let row = &a.col[a.row_ptr[i]..a.row_ptr[i + 1]];
         assert!(row.windows(2).all(|w| w[0] < w[1]), "row {i} unsorted");
         for k in a.row_ptr[i]..a.row_ptr[i + 1] {
-            let j = a.col[k];
+            let j = a.col[k] as usize;
             let jr = &a.col[a.row_ptr[j]..a.row_ptr[j + 1]];
-            let kk = jr.binary_search(&i).expect("symmetric pattern") + a.row_ptr[j];
+            let kk = jr.binary_search(&(i as u32)).expect("symmetric pattern") + a.row_ptr[j];
             assert_eq!(a.val[k], a.val[kk], "A[{i},{j}] != A[{j},{i}]");
         }
         assert!(a.diag(i) > 0.0);

@@ -160,12 +160,12 @@ impl Assembly {
                     }
                     diag += w;
                     if index_of[j] != NOT_UNKNOWN {
-                        col[k] = index_of[j] as usize;
+                        col[k] = index_of[j];
                         val[k] = -inv_rho * a_l * w;
                         k += 1;
                     }
                 }
-                col[0] = row;
+                col[0] = row as u32;
                 val[0] = inv_rho * a_l * diag + c_comp;
                 sort_row(col, val);
                 *b = match inp.divergence_source {
@@ -177,7 +177,7 @@ impl Assembly {
 }
 
 /// Insertion sort of one short row by column (rows hold ~30 entries).
-fn sort_row(col: &mut [usize], val: &mut [f64]) {
+fn sort_row(col: &mut [u32], val: &mut [f64]) {
     for a in 1..col.len() {
         let (c, v) = (col[a], val[a]);
         let mut b = a;

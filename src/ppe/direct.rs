@@ -12,7 +12,10 @@ pub fn solve(a: &Csr, b: &[f64], x: &mut [f64]) -> Result<(), DirectError> {
         return Ok(());
     }
     // A is symmetric, so its CSR arrays are also its CSC arrays.
-    let symbolic = SymbolicSparseColMatRef::new_checked(a.n, a.n, &a.row_ptr, None, &a.col);
+    // faer wants one index type for both arrays; the direct solver is the
+    // small-N reference, so a usize copy of the u32 columns is cheap here.
+    let col: Vec<usize> = a.col.iter().map(|&c| c as usize).collect();
+    let symbolic = SymbolicSparseColMatRef::new_checked(a.n, a.n, &a.row_ptr, None, &col);
     let mat = SparseColMatRef::new(symbolic, &a.val);
     let llt = mat
         .sp_cholesky(Side::Lower)

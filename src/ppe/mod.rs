@@ -23,7 +23,9 @@ use crate::config::SolverKind;
 pub struct Csr {
     pub n: usize,
     pub row_ptr: Vec<usize>,
-    pub col: Vec<usize>,
+    /// Column indices, u32: 4 bytes less per entry to store and stream
+    /// than usize (the SpMV and IC(0) sweeps are memory-bound).
+    pub col: Vec<u32>,
     pub val: Vec<f64>,
 }
 
@@ -38,7 +40,7 @@ impl Csr {
                 let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
                 let mut s = 0.0;
                 for k in a..b {
-                    s += self.val[k] * x[self.col[k]];
+                    s += self.val[k] * x[self.col[k] as usize];
                 }
                 *yi = s;
             });
@@ -51,7 +53,7 @@ impl Csr {
     /// The diagonal entry of row i (0 if absent).
     pub fn diag(&self, i: usize) -> f64 {
         let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-        match self.col[a..b].binary_search(&i) {
+        match self.col[a..b].binary_search(&(i as u32)) {
             Ok(k) => self.val[a + k],
             Err(_) => 0.0,
         }

@@ -31,7 +31,7 @@ pub struct Workspace {
 #[derive(Debug, Default)]
 pub struct Ic0 {
     row_ptr: Vec<usize>,
-    col: Vec<usize>,
+    col: Vec<u32>,
     val: Vec<f64>,
 }
 
@@ -47,7 +47,7 @@ impl Ic0 {
         self.row_ptr.push(0);
         for i in 0..n {
             for k in a.row_ptr[i]..a.row_ptr[i + 1] {
-                if a.col[k] <= i {
+                if a.col[k] as usize <= i {
                     self.col.push(a.col[k]);
                     self.val.push(a.val[k]);
                 }
@@ -57,7 +57,7 @@ impl Ic0 {
         for i in 0..n {
             let (ra, rb) = (self.row_ptr[i], self.row_ptr[i + 1]);
             for kk in ra..rb {
-                let k = self.col[kk];
+                let k = self.col[kk] as usize;
                 // Sparse dot of rows i and k of L over columns < k.
                 let (ka, kb) = (self.row_ptr[k], self.row_ptr[k + 1]);
                 let (mut p, mut q, mut s) = (ra, ka, 0.0);
@@ -91,7 +91,7 @@ impl Ic0 {
             let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
             let mut s = r[i];
             for k in a..b - 1 {
-                s -= self.val[k] * z[self.col[k]];
+                s -= self.val[k] * z[self.col[k] as usize];
             }
             z[i] = s / self.val[b - 1];
         }
@@ -100,7 +100,7 @@ impl Ic0 {
             z[i] /= self.val[b - 1];
             let zi = z[i];
             for k in a..b - 1 {
-                z[self.col[k]] -= self.val[k] * zi;
+                z[self.col[k] as usize] -= self.val[k] * zi;
             }
         }
     }
