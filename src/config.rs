@@ -125,6 +125,17 @@ pub enum NegativePressure {
     Keep,
 }
 
+/// How the pressure is found (MPS_METHOD.md §2 and §5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureKind {
+    /// I-MPS: the pressure Poisson equation of the projection step (§2.1).
+    Implicit,
+    /// WC-MPS (Shakibaeinia & Jin 2010, §5): P from the Tait equation of
+    /// state on the number density, explicit (symplectic Euler) step.
+    WeaklyCompressible,
+}
+
 /// Collision model (MPS_METHOD.md §2.3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -186,6 +197,17 @@ pub struct Variant {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt: Option<f64>,
     pub collision: Collision,
+    /// implicit (I-MPS, the PPE) | weakly_compressible (WC-MPS, §5).
+    pub pressure: PressureKind,
+    /// WC-MPS: c0 = sound_speed_factor * U_max, U_max the scene's reference
+    /// speed (§5: c0 >= 10 U_max).
+    pub sound_speed_factor: f64,
+    /// WC-MPS: c0 in m/s, overriding the factor; 0 = from the factor.
+    pub sound_speed: f64,
+    /// WC-MPS: dt <= acoustic_cfl * l0 / (c0 + |u|_max) (§5, 0.1-0.25 in the literature).
+    pub acoustic_cfl: f64,
+    /// WC-MPS: gamma_T of the Tait equation of state (§5: 7).
+    pub tait_gamma: f64,
 }
 
 impl Default for Variant {
@@ -221,6 +243,11 @@ impl Default for Variant {
             cfl: 0.2,
             dt: None,
             collision: Collision::default(),
+            pressure: PressureKind::Implicit,
+            sound_speed_factor: 10.0,
+            sound_speed: 0.0,
+            acoustic_cfl: 0.1,
+            tait_gamma: 7.0,
         }
     }
 }
@@ -304,6 +331,7 @@ impl Variant {
                 ));
             }
         }
+        self.validate_wc(&bad)?;
         let c = &self.collision;
         if !(c.distance > 0.0 && c.distance < 1.0) {
             return Err(bad(
@@ -317,6 +345,47 @@ impl Variant {
                 "collision.restitution",
                 c.restitution.to_string(),
                 "allowed: 0 <= restitution <= 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Variant {
+    /// The WC-MPS keys (§5), checked whatever `pressure` is so that a bad
+    /// value never waits for the day the switch is flipped.
+    fn validate_wc(
+        &self,
+        bad: &dyn Fn(&str, String, &str) -> ConfigError,
+    ) -> Result<(), ConfigError> {
+        // A factor >= 10 keeps Mach <= 0.1 and, because every scene's U_max
+        // is at least sqrt(g H), also c0 >= 10 sqrt(g H) (§5).
+        if !(self.sound_speed_factor >= 10.0 && self.sound_speed_factor <= 1000.0) {
+            return Err(bad(
+                "sound_speed_factor",
+                self.sound_speed_factor.to_string(),
+                "allowed: 10 <= sound_speed_factor <= 1000 (c0 / U_max, MPS_METHOD.md §5)",
+            ));
+        }
+        if !(self.sound_speed >= 0.0 && self.sound_speed <= 1e4) {
+            return Err(bad(
+                "sound_speed",
+                self.sound_speed.to_string(),
+                "allowed: 0 <= sound_speed <= 1e4 m/s (0 = sound_speed_factor * U_max)",
+            ));
+        }
+        if !(self.acoustic_cfl > 0.0 && self.acoustic_cfl <= 1.0) {
+            return Err(bad(
+                "acoustic_cfl",
+                self.acoustic_cfl.to_string(),
+                "allowed: 0 < acoustic_cfl <= 1",
+            ));
+        }
+        if !(self.tait_gamma >= 1.0 && self.tait_gamma <= 10.0) {
+            return Err(bad(
+                "tait_gamma",
+                self.tait_gamma.to_string(),
+                "allowed: 1 <= tait_gamma <= 10",
             ));
         }
         Ok(())

@@ -6,7 +6,7 @@ use serde_json::{json, Map, Value};
 use std::time::Instant;
 
 use crate::boundary::Domain;
-use crate::config::{enum_name, GradientKind, KernelKind, RunConfig, Variant};
+use crate::config::{enum_name, GradientKind, KernelKind, PressureKind, RunConfig, Variant};
 use crate::diagnostics::Divergence;
 use crate::kernel::{CubicSpline, Kernel, Standard, Wendland};
 use crate::operators::{GradientForm, MinPressure, Toyoda};
@@ -299,6 +299,12 @@ pub fn drive_until<K: Kernel, G: GradientForm, D: Domain>(
     m.insert("steps".into(), json!(s.step));
     m.insert("t_final".into(), json!(s.t));
     m.insert("dt_mean".into(), json!(dt_sum / steps));
+    m.insert("pressure".into(), json!(enum_name(&s.params.pressure)));
+    if s.params.pressure == PressureKind::WeaklyCompressible {
+        // WC-MPS (MPS_METHOD.md §5): c0 and the acoustic limit at rest.
+        m.insert("sound_speed".into(), json!(s.params.sound_speed));
+        m.insert("dt_acoustic".into(), json!(s.params.acoustic_dt(0.0)));
+    }
     m.insert("wall_seconds".into(), json!(wall));
     m.insert(
         "particle_steps_per_second".into(),

@@ -12,7 +12,8 @@ use std::marker::PhantomData;
 
 use crate::boundary::Domain;
 use crate::config::{
-    Collision, DummyPressure, NegativePressure, SolverKind, SourceKind, SurfaceRule, Variant,
+    Collision, DummyPressure, NegativePressure, PressureKind, SolverKind, SourceKind, SurfaceRule,
+    Variant,
 };
 use crate::diagnostics::{Checks, Divergence, Guard, Limits};
 use crate::kernel::{Kernel, Radii};
@@ -27,6 +28,9 @@ use crate::wall_weight::WallWeight;
 use rayon::prelude::*;
 
 pub use crate::math::RHO;
+
+mod wcmps;
+pub use wcmps::tait_pressure;
 
 /// Numerical parameters of a run, derived from the variant and the scene.
 #[derive(Clone, Debug)]
@@ -56,6 +60,12 @@ pub struct Params {
     /// U_ref: the scene's characteristic speed (sqrt(g H)), a floor under
     /// |u|_max in the CFL limit so a fluid at rest does not get a huge dt.
     pub u_ref: Real,
+    /// WC-MPS switches and constants (MPS_METHOD.md §5, `wcmps`).
+    pub pressure: PressureKind,
+    /// c0 (m/s): `sound_speed`, or `sound_speed_factor` * u_ref.
+    pub sound_speed: Real,
+    pub acoustic_cfl: Real,
+    pub tait_gamma: Real,
 }
 
 impl Params {
@@ -80,6 +90,10 @@ impl Params {
             max_iterations: v.max_iterations,
             t_ramp,
             u_ref,
+            pressure: v.pressure,
+            sound_speed: wcmps::sound_speed(v, u_ref),
+            acoustic_cfl: v.acoustic_cfl,
+            tait_gamma: v.tait_gamma,
         }
     }
 }
@@ -192,11 +206,17 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             // Explicit viscous limit with a factor 0.5 (MPS_METHOD.md §2.6).
             dt = dt.min(0.5 * self.params.radii.lap.lambda / (2.0 * DIM * self.params.viscosity));
         }
+        if self.params.pressure == PressureKind::WeaklyCompressible {
+            dt = dt.min(self.params.acoustic_dt(umax));
+        }
         dt
     }
 
     /// Advances one step; `Some` when the step made the run diverge.
     pub fn step(&mut self) -> Option<Divergence> {
+        if self.params.pressure == PressureKind::WeaklyCompressible {
+            return self.step_explicit();
+        }
         let dt = self.dt;
         let g = self.gravity(self.t + dt);
         let prm = &self.params;

@@ -1,0 +1,123 @@
+//! WC-MPS baseline (MPS_METHOD.md §5): the equation of state, the acoustic
+//! time step, the compression of a hydrostatic tank against c0, and a short
+//! dam break that must not diverge.
+
+use std::path::Path;
+
+use mpsbench::config::{PressureKind, RunConfig, Variant};
+use mpsbench::kernel::Wendland;
+use mpsbench::math::G;
+use mpsbench::run::{run, RunOptions, RunOutput};
+use mpsbench::solver::{tait_pressure, Params, RHO};
+
+fn wc(scene: &str, sets: &[&str]) -> RunOutput {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let cfg = RunConfig::load(
+        Path::new(scene),
+        Some(Path::new("variants/wcmps.toml")),
+        &sets,
+    )
+    .unwrap();
+    let opts = RunOptions {
+        threads: Some(2),
+        ..RunOptions::default()
+    };
+    run(&cfg, opts, &mut |_| {}).unwrap()
+}
+
+#[test]
+fn tait_equation_of_state() {
+    let (c0, gamma) = (10.0, 7.0);
+    assert_eq!(tait_pressure(1.0, c0, gamma), 0.0);
+    // (rho c0^2 / 7)(1.01^7 - 1) = 14285.714 * 0.0721353 = 1030.50 Pa; the
+    // tolerance is rounding only.
+    let p = tait_pressure(1.01, c0, gamma);
+    let expected = RHO * c0 * c0 / gamma * (1.01_f64.powi(7) - 1.0);
+    assert!((p - expected).abs() < 1e-9 * expected, "{p} vs {expected}");
+    assert!((p - 1030.50).abs() < 0.01, "{p}");
+    // Below n0 the pressure is clamped to 0 (PolyMPS calcPressWCMPS).
+    assert_eq!(tait_pressure(0.99, c0, gamma), 0.0);
+    assert_eq!(tait_pressure(0.5, c0, gamma), 0.0);
+}
+
+#[test]
+fn sound_speed_and_acoustic_time_step() {
+    let mut v = Variant {
+        pressure: PressureKind::WeaklyCompressible,
+        ..Variant::default()
+    };
+    let (l0, u_ref) = (0.01, 2.0);
+    let p = Params::new::<Wendland>(&v, l0, 0.0, u_ref);
+    // c0 = 10 U_max; dt = 0.1 l0 / (c0 + |u|max).
+    assert_eq!(p.sound_speed, 20.0);
+    assert!((p.acoustic_dt(0.0) - 0.1 * 0.01 / 20.0).abs() < 1e-15);
+    assert!((p.acoustic_dt(5.0) - 0.1 * 0.01 / 25.0).abs() < 1e-15);
+    v.sound_speed = 50.0;
+    v.acoustic_cfl = 0.2;
+    let p = Params::new::<Wendland>(&v, l0, 0.0, u_ref);
+    assert_eq!(p.sound_speed, 50.0);
+    assert!((p.acoustic_dt(0.0) - 0.2 * 0.01 / 50.0).abs() < 1e-15);
+}
+
+/// Time mean of the interior compression n/n0 - 1 over the second half.
+fn mean_drift(out: &RunOutput) -> f64 {
+    let ts = &out.timeseries;
+    let col = ts.header.iter().position(|h| h == "density_drift").unwrap();
+    let t_end = ts.rows.last().unwrap()[0];
+    let late: Vec<f64> = ts
+        .rows
+        .iter()
+        .filter(|r| r[0] >= 0.5 * t_end)
+        .map(|r| r[col])
+        .collect();
+    late.iter().sum::<f64>() / late.len() as f64
+}
+
+/// The hydrostatic tank (H = 0.4 m, H/l0 = 12, 0.5 s with the 0.1 s gravity
+/// ramp) at c0 = 20 and 40 m/s: the fluid compresses by the equation of
+/// state, mean interior n/n0 - 1 ~ (P/rho c0^2) averaged over the depth =
+/// g H / (2 c0^2) (0.0049 and 0.0012), and the compression error falls
+/// monotonically as c0 grows. Measured: 0.0050 and 0.0011. The tolerances
+/// (30 %) cover the acoustic noise of the time mean. The instantaneous
+/// pressure L2 error does NOT fall with c0 at this resolution (0.33, 0.55:
+/// the acoustic noise grows with c0, README "WC-MPS baseline"), so it is
+/// not asserted.
+#[test]
+fn tank_compression_converges_with_sound_speed() {
+    let mut prev = f64::MAX;
+    for c0 in [20.0, 40.0] {
+        let out = wc(
+            "benchmarks/tank.toml",
+            &["h_over_l0=12", "t_end=0.5", &format!("sound_speed={c0}")],
+        );
+        assert!(out.divergence.is_none(), "c0 = {c0}: {:?}", out.divergence);
+        let drift = mean_drift(&out);
+        let expected = G * 0.4 / (2.0 * c0 * c0);
+        assert!(
+            (drift - expected).abs() < 0.3 * expected,
+            "c0 = {c0}: n/n0 - 1 = {drift}, expected about {expected}"
+        );
+        assert!(drift < prev, "compression must fall as c0 grows");
+        prev = drift;
+        let m = out.metrics();
+        assert_eq!(m["sound_speed"].as_f64(), Some(c0));
+        assert_eq!(m["pressure"].as_str(), Some("weakly_compressible"));
+        assert_eq!(m["ppe_iterations_mean"].as_f64(), Some(0.0));
+    }
+}
+
+/// A WC-MPS dam break at a/l0 = 10 runs to T = t sqrt(g/a) sqrt(2) >= 1.
+#[test]
+fn coarse_dam_break_does_not_diverge() {
+    // T = 1.2 at t = 1.2 / (sqrt 2 sqrt(g / a)) = 0.0647 s.
+    let out = wc(
+        "benchmarks/dam_break.toml",
+        &["a_over_l0=10", "t_end=0.065"],
+    );
+    assert!(out.divergence.is_none(), "{:?}", out.divergence);
+    let m = out.metrics();
+    assert!(m["t_final"].as_f64().unwrap() >= 0.065 - 1e-9);
+    // c0 = 10 sqrt(2 g 2a).
+    let c0 = 10.0 * (2.0 * G * 0.1143_f64).sqrt();
+    assert!((m["sound_speed"].as_f64().unwrap() - c0).abs() < 1e-9);
+}
