@@ -22,4 +22,6 @@ printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} sh -c "$bin {} | tail -n 2"
 keys=variant,wall,gradient,particles,diverged,steady,steady_time,t_final,head_over_hd,discharge_coefficient,cd,q_section_x0,q_section_x2hd,mass_balance_error,wall_pressure_roughness,steps,ppe_iterations_mean,wall_seconds
 $bin table "$out"/* --keys "$keys" > reports/ogee/table.md
 $bin table "$out"/* --keys variant,wall,diverged_reason,diverged_time,density_check,open_boundary,warnings > reports/ogee/checks.md
+# Keep the committed report small: particle snapshots only for case B, curved walls.
+find "$out" -name 'snapshot_*.svg' ! -path "$out/b_curved/*" -delete
 echo "wrote reports/ogee/table.md and checks.md"
