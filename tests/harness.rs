@@ -146,7 +146,10 @@ fn a_killed_sweep_resumes_to_the_same_results() {
     let complete = |d: &Path| {
         std::fs::read_dir(d.join("runs"))
             .map(|it| {
+                // A temporary folder (".<id>.tmp-<pid>") holds a metrics.json
+                // before it is renamed into place: it does not count.
                 it.filter_map(|e| e.ok())
+                    .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
                     .filter(|e| e.path().join("metrics.json").is_file())
                     .count()
             })

@@ -513,3 +513,37 @@ impl Snapshot {
         ]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// RMSE over the reference points inside the profile's range, and the
+    /// face errors over x/Hd in [2.1, 3.2] only.
+    #[test]
+    fn profile_error_against_a_reference() {
+        let profile = [(0.0, 0.0), (2.0, 0.0), (4.0, 0.0)];
+        let reference = [(1.0, 0.1), (2.5, -0.2), (3.0, -0.4), (9.0, 5.0)];
+        let e = profile_error(&profile, &reference);
+        assert_eq!(e.points, 3);
+        let rmse = ((0.01 + 0.04 + 0.16) / 3.0f64).sqrt();
+        assert!((e.rmse.unwrap() - rmse).abs() < 1e-12);
+        assert!((e.face_max.unwrap() - 0.4).abs() < 1e-12);
+        assert!((e.face_mean.unwrap() - 0.3).abs() < 1e-12);
+    }
+
+    /// The moving-average roughness of a straight line is zero, of a
+    /// zig-zag its amplitude plus the window mean it leaves.
+    #[test]
+    fn roughness_of_line_and_zigzag() {
+        let line: Vec<(f64, f64)> = (0..20).map(|k| (k as f64, 2.0 * k as f64)).collect();
+        assert!(roughness(&line, 5).unwrap() < 1e-12);
+        let zig: Vec<(f64, f64)> = (0..40)
+            .map(|k| (k as f64, if k % 2 == 0 { 1.0 } else { -1.0 }))
+            .collect();
+        let r = roughness(&zig, 5).unwrap();
+        // An 11-point window centred on +1 holds six -1 and five +1.
+        assert!((r - (1.0 + 1.0 / 11.0)).abs() < 1e-9, "{r}");
+        assert!(roughness(&zig[..5], 5).is_none());
+    }
+}

@@ -27,6 +27,7 @@ use crate::kernel::Kernel;
 use crate::math::Real;
 use crate::operators::{self, Geometry, GradientForm};
 use crate::particles::{Flag, Kind};
+use crate::timing::Phase;
 use rayon::prelude::*;
 
 /// c0 (m/s) of a variant for a scene whose reference speed is `u_max`:
@@ -69,6 +70,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// One explicit WC-MPS step (module doc); `Some` when it made the run
     /// diverge. Buffers are the I-MPS step's, so nothing allocates.
     pub(super) fn step_explicit(&mut self) -> Option<Divergence> {
+        let mut lap = self.times.lap_start();
         let dt = self.dt;
         let g = self.gravity(self.t + dt);
         let prm = &self.params;
@@ -80,6 +82,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             ob.begin_step(p);
         }
         self.acc.resize(p.len(), [0.0, 0.0]);
+        self.times.lap(Phase::Boundaries, &mut lap);
         // 1. Neighbours at r^k, for every particle with a pressure.
         self.cells.build(&p.pos, re_max);
         let kind = &p.kind;
@@ -90,6 +93,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             kind: &p.kind,
             nbr: &self.nbr,
         };
+        self.times.lap(Phase::Neighbors, &mut lap);
         // 2. n^k (plus the BC-C wall weight Z_n) and the free-surface flags.
         operators::number_density::<K>(geo, prm.radii.n.re, |i| kind[i].has_pressure(), &mut p.n);
         if let Some(wc) = &mut self.wall_contact {
@@ -126,6 +130,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 }
             }
         }
+        // (The equation of state is timed with the density and flags.)
+        self.times.lap(Phase::DensityFlags, &mut lap);
         // 4. u += dt (g + nu lap u^k): the viscous part first, so that the
         // pressure gradient can reuse the same buffer (it does not read u).
         let viscous = prm.viscosity > 0.0;
@@ -153,6 +159,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     u[1] += dt * ay;
                 }
             });
+        self.times.lap(Phase::Predictor, &mut lap);
         // 5. u += -(dt/rho) <grad P^k> (D1 dummies, BC-C wall term), then
         // r += dt u^{k+1}; inflow particles move with their prescribed U_in.
         pressure_gradient::<K, G>(geo, &p.pressure, prm, g, &mut self.acc);
@@ -173,18 +180,21 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     r[1] += dt * u[1];
                 }
             });
+        self.times.lap(Phase::Correction, &mut lap);
         // 6. Collision stays on (§5), on the new state with the r^k pairs.
         let collisions = if prm.collision.enabled {
             collide(p, &self.nbr, &prm.collision, prm.l0, dt)
         } else {
             0
         };
+        self.times.lap(Phase::Collision, &mut lap);
         if let Some(wc) = &mut self.wall_contact {
             wc.guard(&self.domain, p, prm.collision.restitution);
         }
         if let Some(ob) = &mut self.open {
             ob.end_step(p);
         }
+        self.times.lap(Phase::Boundaries, &mut lap);
         self.t += dt;
         self.step += 1;
         // 7. Diagnostics (§6.5): no PPE, so it always "converges".
@@ -214,6 +224,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         };
         let verdict = self.guard.check(&checks, &self.limits, self.step, self.t);
         self.dt = self.next_dt();
+        self.times.lap(Phase::Diagnostics, &mut lap);
         verdict
     }
 }
