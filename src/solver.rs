@@ -17,10 +17,10 @@ use crate::config::{
 };
 use crate::diagnostics::{Checks, Divergence, Guard, Limits};
 use crate::kernel::{Kernel, Radii};
-use crate::math::{dot, norm, norm2, scale, sub, Real, Vec2, G};
+use crate::math::{norm, norm2, scale, sub, Real, Vec2, G};
 use crate::neighbors::{CellList, NeighborList};
 use crate::open_boundary::OpenBoundary;
-use crate::operators::{self, DummyGradient, Geometry, GradientForm, DIM};
+use crate::operators::{self, Geometry, GradientForm, DIM};
 use crate::particles::{Flag, Kind, Particles};
 use crate::ppe::{Assembly, LinearSolver, PpeInputs};
 use crate::timing::{Phase, PhaseTimes};
@@ -30,7 +30,13 @@ use rayon::prelude::*;
 
 pub use crate::math::RHO;
 
+mod collision;
+mod flags;
+mod gradient;
 mod wcmps;
+use collision::collide;
+use flags::set_flags;
+use gradient::{pressure_gradient, wall_gradient};
 pub use wcmps::tait_pressure;
 
 /// Numerical parameters of a run, derived from the variant and the scene.
@@ -552,202 +558,4 @@ pub fn max_fluid_speed(p: &Particles) -> Real {
         .filter(|(_, k)| **k == Kind::Fluid)
         .map(|(u, _)| norm(*u))
         .fold(0.0, Real::max)
-}
-
-/// Surface detection on n* (MPS_METHOD.md §3.1, rule F1 or F3), plus the
-/// rules that a particle with fewer than 2 neighbours is Surface and a wall
-/// with no fluid within re_lap is Ignored. Dummies are never tested.
-fn set_flags<K: Kernel>(geo: Geometry, n: &[Real], prm: &Params, flag: &mut [Flag]) {
-    let threshold = prm.beta * prm.radii.n.n0;
-    let re_n = prm.radii.n.re;
-    let centroid = prm.surface == SurfaceRule::DensityCentroid;
-    let theta = prm.surface_theta * prm.l0;
-    let (re_n2, re_l2) = (prm.radii.n.re.powi(2), prm.radii.lap.re.powi(2));
-    flag.par_iter_mut()
-        .with_min_len(crate::par::MIN_LEN)
-        .enumerate()
-        .for_each(|(i, f)| {
-            let k = geo.kind[i];
-            if !k.has_pressure() {
-                *f = Flag::Ignored;
-                return;
-            }
-            let pi = geo.pos[i];
-            let (mut count, mut fluid_near) = (0usize, false);
-            let (mut moment, mut wsum) = ([0.0, 0.0], 0.0);
-            for &j in geo.nbr.of(i) {
-                let j = j as usize;
-                let r = sub(geo.pos[j], pi);
-                let r2 = norm2(r);
-                if r2 < re_n2 {
-                    count += 1;
-                    if centroid {
-                        let w = K::w(r2.sqrt(), re_n);
-                        moment[0] += r[0] * w;
-                        moment[1] += r[1] * w;
-                        wsum += w;
-                    }
-                }
-                if r2 < re_l2 && matches!(geo.kind[j], Kind::Fluid | Kind::Inflow) {
-                    fluid_near = true;
-                }
-            }
-            *f = if k == Kind::Wall && !fluid_near {
-                Flag::Ignored
-            } else if count < 2 {
-                Flag::Surface
-            } else if n[i] < threshold && (!centroid || norm(moment) > theta * wsum) {
-                // F3: NPCD = |sum r_ij w| / (l0 sum w) > theta_c.
-                Flag::Surface
-            } else {
-                Flag::Inner
-            };
-        });
-}
-
-/// <grad P>_i for every fluid particle with the pair factor of `G`; dummy
-/// neighbours carry P_j = P_i + rho g·r_ij under D1 and are skipped under D0.
-/// P̂_i (G1) is the minimum over the F/W/I neighbours within re_grad.
-fn pressure_gradient<K: Kernel, G: GradientForm>(
-    geo: Geometry,
-    pressure: &[Real],
-    prm: &Params,
-    g: Vec2,
-    out: &mut [Vec2],
-) {
-    let dummy = match prm.dummy {
-        DummyPressure::Skip => DummyGradient::Skip,
-        DummyPressure::Hydrostatic => DummyGradient::Hydrostatic {
-            rho: RHO,
-            gravity: g,
-        },
-    };
-    out.par_iter_mut()
-        .with_min_len(crate::par::MIN_LEN)
-        .enumerate()
-        .for_each(|(i, o)| {
-            *o = if geo.kind[i] == Kind::Fluid {
-                operators::gradient_at::<K, G>(geo, &prm.radii.grad, pressure, i, dummy)
-            } else {
-                [0.0, 0.0]
-            };
-        });
-}
-
-/// Adds the wall-weight part of <grad P>_i (`wall_contact`) for fluid particles.
-fn wall_gradient<G: GradientForm>(
-    geo: Geometry,
-    wc: &WallContact,
-    pressure: &[Real],
-    prm: &Params,
-    g: Vec2,
-    out: &mut [Vec2],
-) {
-    let rv = &prm.radii.grad;
-    let c = DIM / rv.n0;
-    out.par_iter_mut()
-        .with_min_len(crate::par::MIN_LEN)
-        .enumerate()
-        .for_each(|(i, o)| {
-            if geo.kind[i] != Kind::Fluid || !wc.delta[i].is_finite() {
-                return;
-            }
-            let p_i = pressure[i];
-            let p_hat = if G::USES_MIN {
-                operators::min_pressure_at(geo, rv, pressure, i)
-            } else {
-                p_i
-            };
-            let t = wc.gradient(i, G::pair(p_i, p_i, p_hat), RHO, g);
-            o[0] += c * t[0];
-            o[1] += c * t[1];
-        });
-}
-
-/// Collision model of §2.3 on the predicted state, pairs in a fixed order
-/// (i ascending, j > i for fluid pairs); walls have infinite mass. Positions
-/// follow the velocity change, r* += dt du. Returns the number of impulses.
-fn collide(p: &mut Particles, nbr: &NeighborList, c: &Collision, l0: Real, dt: Real) -> usize {
-    let lim2 = (c.distance * l0).powi(2);
-    let mut count = 0;
-    for i in 0..p.len() {
-        if p.kind[i] != Kind::Fluid {
-            continue;
-        }
-        for &j in nbr.of(i) {
-            let j = j as usize;
-            let fluid_j = p.kind[j] == Kind::Fluid;
-            if fluid_j && j < i {
-                continue;
-            }
-            let r = sub(p.pos[j], p.pos[i]);
-            let r2 = norm2(r);
-            if r2 >= lim2 || r2 == 0.0 {
-                continue;
-            }
-            let e = scale(r, 1.0 / r2.sqrt());
-            let vn = dot(sub(p.vel[j], p.vel[i]), e);
-            if vn >= 0.0 {
-                continue;
-            }
-            count += 1;
-            let mu_j = if fluid_j { 0.5 } else { 1.0 };
-            let di = scale(e, (1.0 + c.restitution) * mu_j * vn);
-            p.vel[i] = [p.vel[i][0] + di[0], p.vel[i][1] + di[1]];
-            p.pos[i] = [p.pos[i][0] + dt * di[0], p.pos[i][1] + dt * di[1]];
-            if fluid_j {
-                let dj = scale(e, -(1.0 + c.restitution) * 0.5 * vn);
-                p.vel[j] = [p.vel[j][0] + dj[0], p.vel[j][1] + dj[1]];
-                p.pos[j] = [p.pos[j][0] + dt * dj[0], p.pos[j][1] + dt * dj[1]];
-            }
-        }
-    }
-    count
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::kernel::Standard;
-
-    /// A flat, static free surface on a square lattice (MPS_METHOD.md §1.2
-    /// table): with re_n = 3.1 and beta = 0.97, F1 flags the top two rows
-    /// (n/n0 = 0.641, 0.918) and F3 with theta_c = 0.2 only the top one
-    /// (NPCD = 0.69 and 0.18).
-    #[test]
-    fn f1_flags_two_rows_and_f3_one_at_re_3_1() {
-        let l0 = 1.0;
-        let mut p = Particles::default();
-        for j in 0..12 {
-            for i in 0..30 {
-                p.push([i as Real, j as Real], Kind::Fluid);
-            }
-        }
-        let v = Variant::default();
-        let mut prm = Params::new::<Standard>(&v, l0, 0.0, 1.0);
-        let mut cells = CellList::default();
-        cells.build(&p.pos, prm.radii.re_max());
-        let mut nbr = NeighborList::default();
-        nbr.build(&cells, &p.pos, prm.radii.re_max(), |_| true);
-        let geo = Geometry {
-            pos: &p.pos,
-            kind: &p.kind,
-            nbr: &nbr,
-        };
-        let mut n = vec![0.0; p.len()];
-        operators::number_density::<Standard>(geo, prm.radii.n.re, |_| true, &mut n);
-        let rows_flagged = |prm: &Params| {
-            let mut flag = vec![Flag::Inner; p.len()];
-            set_flags::<Standard>(geo, &n, prm, &mut flag);
-            // Depths of the flagged rows in the middle column, upper half (the
-            // block is free at the bottom and the sides too).
-            (6..12)
-                .filter(|j| flag[j * 30 + 15] == Flag::Surface)
-                .map(|j| 11 - j)
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(rows_flagged(&prm), vec![1, 0]);
-        prm.surface = SurfaceRule::DensityCentroid;
-        assert_eq!(rows_flagged(&prm), vec![0]);
-    }
 }

@@ -1,0 +1,111 @@
+//! Free-surface flags (MPS_METHOD.md §3.1) on n*.
+
+use super::Params;
+use crate::config::SurfaceRule;
+use crate::kernel::Kernel;
+use crate::math::{norm, norm2, sub, Real};
+use crate::operators::Geometry;
+use crate::particles::{Flag, Kind};
+use rayon::prelude::*;
+
+/// Surface detection on n* (MPS_METHOD.md §3.1, rule F1 or F3), plus the
+/// rules that a particle with fewer than 2 neighbours is Surface and a wall
+/// with no fluid within re_lap is Ignored. Dummies are never tested.
+pub(crate) fn set_flags<K: Kernel>(geo: Geometry, n: &[Real], prm: &Params, flag: &mut [Flag]) {
+    let threshold = prm.beta * prm.radii.n.n0;
+    let re_n = prm.radii.n.re;
+    let centroid = prm.surface == SurfaceRule::DensityCentroid;
+    let theta = prm.surface_theta * prm.l0;
+    let (re_n2, re_l2) = (prm.radii.n.re.powi(2), prm.radii.lap.re.powi(2));
+    flag.par_iter_mut()
+        .with_min_len(crate::par::MIN_LEN)
+        .enumerate()
+        .for_each(|(i, f)| {
+            let k = geo.kind[i];
+            if !k.has_pressure() {
+                *f = Flag::Ignored;
+                return;
+            }
+            let pi = geo.pos[i];
+            let (mut count, mut fluid_near) = (0usize, false);
+            let (mut moment, mut wsum) = ([0.0, 0.0], 0.0);
+            for &j in geo.nbr.of(i) {
+                let j = j as usize;
+                let r = sub(geo.pos[j], pi);
+                let r2 = norm2(r);
+                if r2 < re_n2 {
+                    count += 1;
+                    if centroid {
+                        let w = K::w(r2.sqrt(), re_n);
+                        moment[0] += r[0] * w;
+                        moment[1] += r[1] * w;
+                        wsum += w;
+                    }
+                }
+                if r2 < re_l2 && matches!(geo.kind[j], Kind::Fluid | Kind::Inflow) {
+                    fluid_near = true;
+                }
+            }
+            *f = if k == Kind::Wall && !fluid_near {
+                Flag::Ignored
+            } else if count < 2 {
+                Flag::Surface
+            } else if n[i] < threshold && (!centroid || norm(moment) > theta * wsum) {
+                // F3: NPCD = |sum r_ij w| / (l0 sum w) > theta_c.
+                Flag::Surface
+            } else {
+                Flag::Inner
+            };
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Variant;
+    use crate::kernel::Standard;
+    use crate::neighbors::{CellList, NeighborList};
+    use crate::operators;
+    use crate::particles::Particles;
+
+    /// A flat, static free surface on a square lattice (MPS_METHOD.md §1.2
+    /// table): with re_n = 3.1 and beta = 0.97, F1 flags the top two rows
+    /// (n/n0 = 0.641, 0.918) and F3 with theta_c = 0.2 only the top one
+    /// (NPCD = 0.69 and 0.18).
+    #[test]
+    fn f1_flags_two_rows_and_f3_one_at_re_3_1() {
+        let l0 = 1.0;
+        let mut p = Particles::default();
+        for j in 0..12 {
+            for i in 0..30 {
+                p.push([i as Real, j as Real], Kind::Fluid);
+            }
+        }
+        let v = Variant::default();
+        let mut prm = Params::new::<Standard>(&v, l0, 0.0, 1.0);
+        let mut cells = CellList::default();
+        cells.build(&p.pos, prm.radii.re_max());
+        let mut nbr = NeighborList::default();
+        nbr.build(&cells, &p.pos, prm.radii.re_max(), |_| true);
+        let geo = Geometry {
+            pos: &p.pos,
+            kind: &p.kind,
+            nbr: &nbr,
+        };
+        let mut n = vec![0.0; p.len()];
+        operators::number_density::<Standard>(geo, prm.radii.n.re, |_| true, &mut n);
+        let rows_flagged = |prm: &Params| {
+            let mut flag = vec![Flag::Inner; p.len()];
+            set_flags::<Standard>(geo, &n, prm, &mut flag);
+            // Depths of the flagged rows in the middle column, upper half (the
+            // block is free at the bottom and the sides too).
+            (6..12)
+                .filter(|j| flag[j * 30 + 15] == Flag::Surface)
+                .map(|j| 11 - j)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(rows_flagged(&prm), vec![1, 0]);
+        prm.surface = SurfaceRule::DensityCentroid;
+        assert_eq!(rows_flagged(&prm), vec![0]);
+    }
+}
