@@ -2,8 +2,8 @@
 # Regenerates reports/ogee/: the ogee spillway (OGEE_SCENE.md) at Hd/l0 = 10,
 # case B (design head, q = 0.0252 m2/s) with each wall treatment and both
 # gradient forms of the seed variant, and case A (q = 0.0467 m2/s) with the
-# curved and staircase walls. Two runs at a time, one thread each; about
-# 30 minutes on 2 cores.
+# curved and staircase walls, and case B with curved walls at Hd/l0 = 20.
+# Two runs at a time, one thread each; about 40 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo build --release --quiet
@@ -18,8 +18,10 @@ for case in b a; do
 done
 jobs+=("run benchmarks/ogee_b.toml --variant variants/seed.toml --set wall=\"wall_weight\" --threads 1 --out $out/b_wall_weight")
 jobs+=("run benchmarks/ogee_b.toml --variant variants/seed_toyoda.toml --threads 1 --out $out/b_curved_toyoda")
+# The resolution check, Hd/l0 = 20 (about 25 CPU-minutes; no snapshots).
+jobs+=("run benchmarks/ogee_b.toml --variant variants/seed.toml --set hd_over_l0=20 --set snapshot_times=[] --threads 1 --out $out/b_curved_hd20")
 printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} sh -c "$bin {} | tail -n 2"
-keys=variant,wall,gradient,particles,diverged,steady,steady_time,t_final,head_over_hd,discharge_coefficient,cd,q_section_x0,q_section_x2hd,mass_balance_error,wall_pressure_roughness,steps,ppe_iterations_mean,wall_seconds
+keys=variant,wall,gradient,l0,particles,diverged,steady,steady_time,t_final,head_over_hd,discharge_coefficient,cd,q_section_x0,q_section_x2hd,mass_balance_error,wall_pressure_roughness,steps,ppe_iterations_mean,wall_seconds
 $bin table "$out"/* --keys "$keys" > reports/ogee/table.md
 $bin table "$out"/* --keys variant,wall,diverged_reason,diverged_time,density_check,open_boundary,warnings > reports/ogee/checks.md
 # Keep the committed report small: particle snapshots only for case B, curved walls.
