@@ -67,18 +67,18 @@ pub fn series(
 /// optional header line, at least 2 points. Errors name the line.
 pub fn profile_csv(text: &str) -> Result<Vec<(f64, f64)>, ReferenceError> {
     let mut out = Vec::new();
+    let mut first = true;
     for (k, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let nums: Option<Vec<f64>> = fields.iter().take(2).map(|f| f.parse().ok()).collect();
-        match nums {
-            Some(v) if v.len() == 2 && v.iter().all(|x| x.is_finite()) => out.push((v[0], v[1])),
-            _ if out.is_empty()
-                && fields.iter().any(|f| f.parse::<f64>().is_err())
-                && k == first_data_line(text) => {}
+        let header_allowed = std::mem::replace(&mut first, false);
+        let mut fields = line.split(',').map(|f| f.trim().parse::<f64>());
+        match (fields.next(), fields.next()) {
+            (Some(Ok(x)), Some(Ok(y))) if x.is_finite() && y.is_finite() => out.push((x, y)),
+            // The first line that is not a comment may be a header.
+            (Some(Err(_)), _) | (_, Some(Err(_))) if header_allowed => {}
             _ => {
                 return Err(ReferenceError(format!(
                     "line {}: `{line}`: expected two numbers x/Hd, y/Hd",
@@ -94,14 +94,4 @@ pub fn profile_csv(text: &str) -> Result<Vec<(f64, f64)>, ReferenceError> {
     }
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(out)
-}
-
-/// Index of the first line that is neither empty nor a comment (the header, if any).
-fn first_data_line(text: &str) -> usize {
-    text.lines()
-        .position(|l| {
-            let l = l.trim();
-            !l.is_empty() && !l.starts_with('#')
-        })
-        .unwrap_or(0)
 }

@@ -22,8 +22,8 @@ use crate::neighbors::{CellList, NeighborList};
 use crate::open_boundary::OpenBoundary;
 use crate::operators::{self, Geometry, GradientForm, DIM};
 use crate::particles::{Flag, Kind, Particles};
-use crate::ppe::{Assembly, LinearSolver, PpeInputs};
-use crate::timing::{Phase, PhaseTimes};
+use crate::ppe::{Assembly, LinearSolver, PpeInputs, SolveStats};
+use crate::timing::{Lap, Phase, PhaseTimes};
 use crate::wall_contact::WallContact;
 use crate::wall_weight::WallWeight;
 use rayon::prelude::*;
@@ -228,20 +228,15 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             return self.step_explicit();
         }
         let mut lap = self.times.lap_start();
+        // 0. Open boundaries.
+        self.begin_open_boundaries();
+        self.times.lap(Phase::Boundaries, &mut lap);
         let dt = self.dt;
         let g = self.gravity(self.t + dt);
         let prm = &self.params;
         let re_max = prm.radii.re_max();
         let p = &mut self.particles;
         let fluid = |kind: &[Kind], i: usize| kind[i] == Kind::Fluid;
-        // 0. Open boundaries: the buffer moved by the last step's dt; convert,
-        // insert and delete now, while no neighbour list refers to indices.
-        if let Some(ob) = &mut self.open {
-            ob.apply(p, self.last.dt);
-            ob.begin_step(p);
-        }
-        self.times.lap(Phase::Boundaries, &mut lap);
-        self.acc.resize(p.len(), [0.0, 0.0]);
 
         // 1. Neighbours at r^k, needed by the viscous term, the collision
         // model and (for all pressure particles) the S1 source's n^k.
@@ -321,25 +316,16 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             0
         };
         self.times.lap(Phase::Collision, &mut lap);
-        // 4. Neighbours at r*.
-        self.cells.build(&p.pos, re_max);
+        // 4.-6. Neighbours, number density n* and free-surface flags at r*.
+        self.density_and_flags(g, &mut lap);
+        let prm = &self.params;
+        let p = &mut self.particles;
         let kind = &p.kind;
-        self.nbr
-            .build(&self.cells, &p.pos, re_max, |i| kind[i].has_pressure());
-        self.times.lap(Phase::Neighbors, &mut lap);
         let geo = Geometry {
             pos: &p.pos,
             kind: &p.kind,
             nbr: &self.nbr,
         };
-        // 5. Number density n*.
-        operators::number_density::<K>(geo, prm.radii.n.re, |i| kind[i].has_pressure(), &mut p.n);
-        if let Some(wc) = &mut self.wall_contact {
-            wc.update(&self.domain, p, prm.l0, g);
-            wc.add_density(&mut p.n);
-        }
-        // 6. Free-surface flags (rule F1) and ignored walls.
-        set_flags::<K>(geo, &p.n, prm, &mut p.flag);
         if s1 {
             self.div.resize(p.len(), 0.0);
             let (pos, vel) = (&p.pos, &p.vel);
@@ -420,33 +406,96 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 }
             });
         self.times.lap(Phase::Correction, &mut lap);
+        self.end_open_boundaries();
+        self.times.lap(Phase::Boundaries, &mut lap);
+        // 10. Diagnostics.
+        let verdict = self.finish_step(dt, stats, nu_count, clamped, collisions);
+        self.times.lap(Phase::Diagnostics, &mut lap);
+        verdict
+    }
+
+    /// Neighbour lists at the current positions (timed as neighbours), the
+    /// number density of every F/W/I particle with the BC-C wall term
+    /// Z_n, and the free-surface flags (§3.1): shared by both pressure models.
+    fn density_and_flags(&mut self, g: Vec2, lap: &mut Lap) {
+        let prm = &self.params;
+        let re_max = prm.radii.re_max();
+        let p = &mut self.particles;
+        self.cells.build(&p.pos, re_max);
+        let kind = &p.kind;
+        self.nbr
+            .build(&self.cells, &p.pos, re_max, |i| kind[i].has_pressure());
+        self.times.lap(Phase::Neighbors, lap);
+        let geo = Geometry {
+            pos: &p.pos,
+            kind: &p.kind,
+            nbr: &self.nbr,
+        };
+        operators::number_density::<K>(geo, prm.radii.n.re, |i| kind[i].has_pressure(), &mut p.n);
         if let Some(wc) = &mut self.wall_contact {
-            wc.guard(&self.domain, p, prm.collision.restitution);
+            wc.update(&self.domain, p, prm.l0, g);
+            wc.add_density(&mut p.n);
+        }
+        set_flags::<K>(geo, &p.n, prm, &mut p.flag);
+    }
+
+    /// Open boundaries before a step (§4): the buffer moved by the last
+    /// step's dt; convert, insert and delete now, while no neighbour list
+    /// refers to particle indices, and size the scratch to the new count.
+    fn begin_open_boundaries(&mut self) {
+        if let Some(ob) = &mut self.open {
+            ob.apply(&mut self.particles, self.last.dt);
+            ob.begin_step(&self.particles);
+        }
+        self.acc.resize(self.particles.len(), [0.0, 0.0]);
+    }
+
+    /// After the particles moved: the BC-C penetration guard and the
+    /// section crossings of the open boundaries.
+    fn end_open_boundaries(&mut self) {
+        if let Some(wc) = &mut self.wall_contact {
+            wc.guard(
+                &self.domain,
+                &mut self.particles,
+                self.params.collision.restitution,
+            );
         }
         if let Some(ob) = &mut self.open {
-            ob.end_step(p);
+            ob.end_step(&self.particles);
         }
-        self.times.lap(Phase::Boundaries, &mut lap);
+    }
+
+    /// Ends a step of length `dt` (either pressure model): advances the
+    /// clock, measures the checks of §6.5, records [`StepStats`], applies the
+    /// guard and picks the next dt. `unknowns` are the particles that got a
+    /// pressure (PPE unknowns, or Inner particles under the EOS).
+    fn finish_step(
+        &mut self,
+        dt: Real,
+        solve: SolveStats,
+        unknowns: usize,
+        clamped: usize,
+        collisions: usize,
+    ) -> Option<Divergence> {
         self.t += dt;
         self.step += 1;
-        // 10. Diagnostics.
         let mut checks = self.measure();
-        checks.ppe_converged = stats.converged;
+        checks.ppe_converged = solve.converged;
         checks.clamped = clamped;
-        checks.inner = nu_count;
+        checks.inner = unknowns;
         checks.courant = checks.max_speed * dt / self.params.l0;
+        let p = &self.particles;
         self.last = StepStats {
             dt,
-            ppe_iterations: stats.iterations,
-            ppe_residual: stats.relative_residual,
-            ppe_converged: stats.converged,
-            ppe_unknowns: nu_count,
+            ppe_iterations: solve.iterations,
+            ppe_residual: solve.relative_residual,
+            ppe_converged: solve.converged,
+            ppe_unknowns: unknowns,
             clamped,
-            surface: self
-                .particles
+            surface: p
                 .flag
                 .iter()
-                .zip(&self.particles.kind)
+                .zip(&p.kind)
                 .filter(|(f, k)| **f == Flag::Surface && **k == Kind::Fluid)
                 .count(),
             collisions,
@@ -456,7 +505,6 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         };
         let verdict = self.guard.check(&checks, &self.limits, self.step, self.t);
         self.dt = self.next_dt();
-        self.times.lap(Phase::Diagnostics, &mut lap);
         verdict
     }
 

@@ -16,15 +16,10 @@ pub const FACE: (f64, f64) = (2.1, 3.2);
 
 /// A run's `free_surface.csv` (x/Hd, y/Hd), empty if missing.
 fn profile(dir: &Path, r: &RunRecord) -> Vec<(f64, f64)> {
-    let text = fs::read_to_string(dir.join("runs").join(&r.id).join("free_surface.csv"))
-        .unwrap_or_default();
-    text.lines()
-        .skip(1)
-        .filter_map(|l| {
-            let mut it = l.split(',').map(|v| v.trim().parse::<f64>().ok());
-            Some((it.next()??, it.next()??))
-        })
-        .collect()
+    fs::read_to_string(dir.join("runs").join(&r.id).join("free_surface.csv"))
+        .ok()
+        .and_then(|text| crate::reference::profile_csv(&text).ok())
+        .unwrap_or_default()
 }
 
 /// Mean and max of y_s - y_ref over the face, with y_ref interpolated.

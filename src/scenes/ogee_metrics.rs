@@ -481,8 +481,7 @@ impl Snapshot {
 
     /// Pressure and speed pictures (the seed's Figs. 2-3), colour ranges
     /// 0..rho g (P + H0) and 0..sqrt(2 g (P + H0)).
-    pub fn figures(&self, hd: Real, drop: Real, u_ref: Real) -> Vec<(String, String)> {
-        let _ = hd;
+    pub fn figures(&self, drop: Real, u_ref: Real) -> Vec<(String, String)> {
         let name = format!("{:.2}", self.t).replace('.', "_");
         let pts = |f: fn(&(Real, Real, Real, Real)) -> Real| -> Vec<(Real, Real, Real)> {
             self.fluid.iter().map(|v| (v.0, v.1, f(v))).collect()

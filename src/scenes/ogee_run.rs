@@ -2,7 +2,7 @@
 //! inflow buffer and outflow, the time loop with steady-state detection, and
 //! the metrics and figures of OGEE_SCENE.md and MPS_METHOD.md §6.3.
 
-use serde_json::{json, Map};
+use serde_json::json;
 
 use super::dam_break::main_cluster;
 use super::ogee::OgeeConfig;
@@ -313,9 +313,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunO
         m.insert("straight_face_mean_err_hd".into(), json!(e.face_mean));
         m.insert("reference_points_used".into(), json!(e.points));
     }
-    let mut extra = Map::new();
-    extra.insert("profile_bins".into(), json!(avg_profile.len()));
-    m.extend(extra);
+    m.insert("profile_bins".into(), json!(avg_profile.len()));
     let outline = om::outline(&solver.domain.curve, hd, -4.5 * hd, 8.5 * hd);
     out.files.push((
         "free_surface.csv".into(),
@@ -334,7 +332,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunO
         om::wall_pressure_figure(&wall_p),
     ));
     for s in &snaps {
-        out.figures.extend(s.figures(hd, drop, u_ref));
+        out.figures.extend(s.figures(drop, u_ref));
     }
     out
 }

@@ -19,7 +19,7 @@
 //! surface layer where n < n0) are reproduced, not fixed: there is no
 //! density diffusion and no particle shifting here.
 
-use super::{collide, pressure_gradient, set_flags, wall_gradient, Params, Solver, StepStats, RHO};
+use super::{collide, pressure_gradient, wall_gradient, Params, Solver, RHO};
 use crate::boundary::Domain;
 use crate::config::{NegativePressure, Variant};
 use crate::diagnostics::Divergence;
@@ -27,6 +27,7 @@ use crate::kernel::Kernel;
 use crate::math::Real;
 use crate::operators::{self, Geometry, GradientForm};
 use crate::particles::{Flag, Kind};
+use crate::ppe::SolveStats;
 use crate::timing::Phase;
 use rayon::prelude::*;
 
@@ -71,36 +72,22 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// diverge. Buffers are the I-MPS step's, so nothing allocates.
     pub(super) fn step_explicit(&mut self) -> Option<Divergence> {
         let mut lap = self.times.lap_start();
+        // 0. Open boundaries (§4), exactly as in the I-MPS step.
+        self.begin_open_boundaries();
+        self.times.lap(Phase::Boundaries, &mut lap);
         let dt = self.dt;
         let g = self.gravity(self.t + dt);
+        // 1.-2. Neighbours, n^k (plus the BC-C wall weight Z_n) and the
+        // free-surface flags at r^k, as in the I-MPS step.
+        self.density_and_flags(g, &mut lap);
         let prm = &self.params;
-        let re_max = prm.radii.re_max();
         let p = &mut self.particles;
-        // 0. Open boundaries (§4), exactly as in the I-MPS step.
-        if let Some(ob) = &mut self.open {
-            ob.apply(p, self.last.dt);
-            ob.begin_step(p);
-        }
-        self.acc.resize(p.len(), [0.0, 0.0]);
-        self.times.lap(Phase::Boundaries, &mut lap);
-        // 1. Neighbours at r^k, for every particle with a pressure.
-        self.cells.build(&p.pos, re_max);
         let kind = &p.kind;
-        self.nbr
-            .build(&self.cells, &p.pos, re_max, |i| kind[i].has_pressure());
         let geo = Geometry {
             pos: &p.pos,
             kind: &p.kind,
             nbr: &self.nbr,
         };
-        self.times.lap(Phase::Neighbors, &mut lap);
-        // 2. n^k (plus the BC-C wall weight Z_n) and the free-surface flags.
-        operators::number_density::<K>(geo, prm.radii.n.re, |i| kind[i].has_pressure(), &mut p.n);
-        if let Some(wc) = &mut self.wall_contact {
-            wc.update(&self.domain, p, prm.l0, g);
-            wc.add_density(&mut p.n);
-        }
-        set_flags::<K>(geo, &p.n, prm, &mut p.flag);
         // 3. P^k from the equation of state on Inner F/W/I particles.
         let (n0, c0, gamma) = (prm.radii.n.n0, prm.sound_speed, prm.tait_gamma);
         let keep = prm.negative == NegativePressure::Keep;
@@ -188,42 +175,14 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             0
         };
         self.times.lap(Phase::Collision, &mut lap);
-        if let Some(wc) = &mut self.wall_contact {
-            wc.guard(&self.domain, p, prm.collision.restitution);
-        }
-        if let Some(ob) = &mut self.open {
-            ob.end_step(p);
-        }
+        self.end_open_boundaries();
         self.times.lap(Phase::Boundaries, &mut lap);
-        self.t += dt;
-        self.step += 1;
         // 7. Diagnostics (§6.5): no PPE, so it always "converges".
-        let mut checks = self.measure();
-        checks.ppe_converged = true;
-        checks.clamped = clamped;
-        checks.inner = inner;
-        checks.courant = checks.max_speed * dt / self.params.l0;
-        let p = &self.particles;
-        self.last = StepStats {
-            dt,
-            ppe_iterations: 0,
-            ppe_residual: 0.0,
-            ppe_converged: true,
-            ppe_unknowns: inner,
-            clamped,
-            surface: p
-                .flag
-                .iter()
-                .zip(&p.kind)
-                .filter(|(f, k)| **f == Flag::Surface && **k == Kind::Fluid)
-                .count(),
-            collisions,
-            max_speed: checks.max_speed,
-            kinetic_energy: checks.kinetic_energy,
-            density_drift: checks.density_drift,
+        let solve = SolveStats {
+            converged: true,
+            ..SolveStats::default()
         };
-        let verdict = self.guard.check(&checks, &self.limits, self.step, self.t);
-        self.dt = self.next_dt();
+        let verdict = self.finish_step(dt, solve, inner, clamped, collisions);
         self.times.lap(Phase::Diagnostics, &mut lap);
         verdict
     }
