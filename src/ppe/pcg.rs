@@ -33,6 +33,8 @@ pub struct Ic0 {
     row_ptr: Vec<usize>,
     col: Vec<u32>,
     val: Vec<f64>,
+    /// Scratch of `factor`: where each column sits in the row being factored.
+    slot: Vec<u32>,
 }
 
 impl Ic0 {
@@ -54,34 +56,41 @@ impl Ic0 {
             }
             self.row_ptr.push(self.col.len());
         }
+        // Position of each column in the current row i; absent columns
+        // point at a trailing 0.0, so the dot of rows i and k is one
+        // branch-free lookup per entry of row k.
+        let zero = self.val.len();
+        self.val.push(0.0);
+        self.slot.clear();
+        self.slot.resize(n, zero as u32);
         for i in 0..n {
             let (ra, rb) = (self.row_ptr[i], self.row_ptr[i + 1]);
             for kk in ra..rb {
+                self.slot[self.col[kk] as usize] = kk as u32;
+            }
+            for kk in ra..rb - 1 {
                 let k = self.col[kk] as usize;
-                // Sparse dot of rows i and k of L over columns < k.
                 let (ka, kb) = (self.row_ptr[k], self.row_ptr[k + 1]);
-                let (mut p, mut q, mut s) = (ra, ka, 0.0);
-                while p < kk && q < kb - 1 {
-                    let (cp, cq) = (self.col[p], self.col[q]);
-                    if cp == cq {
-                        s += self.val[p] * self.val[q];
-                        p += 1;
-                        q += 1;
-                    } else if cp < cq {
-                        p += 1;
-                    } else {
-                        q += 1;
-                    }
+                // Sparse dot of rows i and k of L over columns < k, in
+                // increasing column order.
+                let mut s = 0.0;
+                for q in ka..kb - 1 {
+                    let m = self.slot[self.col[q] as usize] as usize;
+                    s += self.val[m] * self.val[q];
                 }
-                if k < i {
-                    let lkk = self.val[kb - 1];
-                    self.val[kk] = (self.val[kk] - s) / lkk;
-                } else {
-                    let d = self.val[kk] - s;
-                    self.val[kk] = if d > 0.0 { d.sqrt() } else { a.diag(i).sqrt() };
-                }
+                self.val[kk] = (self.val[kk] - s) / self.val[kb - 1];
+            }
+            let mut s = 0.0;
+            for q in ra..rb - 1 {
+                s += self.val[q] * self.val[q];
+            }
+            let d = self.val[rb - 1] - s;
+            self.val[rb - 1] = if d > 0.0 { d.sqrt() } else { a.diag(i).sqrt() };
+            for kk in ra..rb {
+                self.slot[self.col[kk] as usize] = zero as u32;
             }
         }
+        self.val.pop();
     }
 
     /// z = (L L^T)^{-1} r: forward then backward substitution.
@@ -191,5 +200,111 @@ fn apply(precond: Precond, w: &mut Workspace) {
                 .for_each(|(z, (r, d))| *z = r * d)
         }
         Precond::Ic0 => w.ic.apply(&w.r, &mut w.z),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::SplitMix64;
+
+    /// A shifted 2-D Laplacian with 8 neighbours per node on an nx x ny grid,
+    /// nodes numbered by a seeded random permutation (so that the rows of L
+    /// have every kind of pattern), as CSR with sorted columns.
+    fn matrix(nx: usize, ny: usize, seed: u64) -> Csr {
+        let n = nx * ny;
+        let mut perm: Vec<usize> = (0..n).collect();
+        let mut rng = SplitMix64(seed);
+        for k in (1..n).rev() {
+            perm.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
+        }
+        let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        for y in 0..ny {
+            for x in 0..nx {
+                let i = perm[y * nx + x];
+                let mut diag = 0.5;
+                for (dx, dy) in [
+                    (-1i64, -1i64),
+                    (0, -1),
+                    (1, -1),
+                    (-1, 0),
+                    (1, 0),
+                    (-1, 1),
+                    (0, 1),
+                    (1, 1),
+                ] {
+                    let (xj, yj) = (x as i64 + dx, y as i64 + dy);
+                    if xj < 0 || yj < 0 || xj >= nx as i64 || yj >= ny as i64 {
+                        continue;
+                    }
+                    let w = if dx == 0 || dy == 0 { 1.0 } else { 0.5 };
+                    rows[i].push((perm[yj as usize * nx + xj as usize] as u32, -w));
+                    diag += w;
+                }
+                rows[i].push((i as u32, diag));
+            }
+        }
+        let mut a = Csr {
+            n,
+            row_ptr: vec![0],
+            ..Csr::default()
+        };
+        for mut r in rows {
+            r.sort_by_key(|e| e.0);
+            for (c, v) in r {
+                a.col.push(c);
+                a.val.push(v);
+            }
+            a.row_ptr.push(a.col.len());
+        }
+        a
+    }
+
+    /// The textbook IC(0) on A's lower pattern, entry by entry from a map,
+    /// with the sums in increasing column order.
+    fn reference(a: &Csr) -> Vec<std::collections::BTreeMap<usize, f64>> {
+        let n = a.n;
+        let mut l: Vec<std::collections::BTreeMap<usize, f64>> = vec![Default::default(); n];
+        for i in 0..n {
+            for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+                let j = a.col[k] as usize;
+                if j > i {
+                    continue;
+                }
+                let mut s = 0.0;
+                for (&c, &lic) in l[i].range(..j) {
+                    if let Some(&ljc) = l[j].get(&c) {
+                        s += lic * ljc;
+                    }
+                }
+                let v = if j < i {
+                    (a.val[k] - s) / l[j][&j]
+                } else {
+                    (a.val[k] - s).sqrt()
+                };
+                l[i].insert(j, v);
+            }
+        }
+        l
+    }
+
+    #[test]
+    fn ic0_matches_the_textbook_factorisation_exactly() {
+        for seed in [1, 2, 3] {
+            let a = matrix(9, 7, seed);
+            let mut ic = Ic0::default();
+            ic.factor(&a);
+            // Twice, to check that the reused scratch starts clean.
+            ic.factor(&a);
+            let l = reference(&a);
+            for (i, row) in l.iter().enumerate() {
+                let (ra, rb) = (ic.row_ptr[i], ic.row_ptr[i + 1]);
+                let got: Vec<(usize, f64)> =
+                    (ra..rb).map(|k| (ic.col[k] as usize, ic.val[k])).collect();
+                let want: Vec<(usize, f64)> = row.iter().map(|(&c, &v)| (c, v)).collect();
+                assert_eq!(got, want, "row {i}, seed {seed}");
+            }
+            assert_eq!(ic.val.len(), ic.col.len());
+        }
     }
 }
