@@ -1,96 +1,165 @@
-//! Paired measurement of `reorder_interval` on the dam break (default
-//! variant, one thread): one solver per interval, all from the same initial
-//! state, advanced round-robin in chunks of `CHUNK` steps to `t_end`, so that
-//! a load change on a shared machine hits every interval alike. Prints per
-//! interval the steps, CPU seconds, particle-steps per CPU-second, mean PPE
-//! iterations and CPU milliseconds per step of each phase.
+//! Paired measurement of the particle renumbering (`reorder_interval`) on a
+//! scene (default variant, one thread): one solver per setting, all from the
+//! same initial state, advanced round-robin in chunks of `CHUNK` steps to the
+//! scene's `t_end`, so that a load change on a shared machine hits every
+//! setting alike. Prints per setting the steps, CPU seconds, particle-steps
+//! per CPU-second, mean PPE iterations and CPU milliseconds per step of each
+//! phase.
 //!
-//! `cargo run --release --example reorder_ab -- A_OVER_L0 T_END INTERVAL...`
-//! e.g. `-- 50 0.3 0 50` (H/l0 = 2 a/l0 = 100). An interval written `fK`
-//! renumbers only the fluid every K steps (fluid first in cell order, the
-//! fixed wall and dummy particles after it in their old order, as built).
+//! ```text
+//! cargo run --release --example reorder_ab -- SCENE.toml [key=value ...] -- SETTING...
+//! cargo run --release --example reorder_ab -- benchmarks/dam_break.toml a_over_l0=50 -- 0 20
+//! ```
+//!
+//! `key=value` are `--set` overrides of the scene or variant. A SETTING is
+//! `K`: `reorder_interval = K` (0 = never); `fK`: every K steps only the
+//! fluid, in cell order, first, the other particles after it in their old
+//! order; `cF:K`: every K steps all particles in the order of cells of side
+//! F l0 instead of re_max. The `f` and `c` renumberings run outside the step
+//! (their cost is in the CPU total, not in a phase).
 
-use mpsbench::boundary::BoxDomain;
-use mpsbench::config::Variant;
+use std::path::Path;
+
+use mpsbench::boundary::Domain;
+use mpsbench::config::{GradientKind, KernelKind, RunConfig};
 use mpsbench::kernel::Wendland;
 use mpsbench::math::Real;
 use mpsbench::neighbors::CellList;
 use mpsbench::operators::MinPressure;
 use mpsbench::particles::{Kind, PermuteScratch};
-use mpsbench::scenes::dam_break::{self, DamBreakConfig};
+use mpsbench::scenes::{dam_break, ogee_run, tank, SceneConfig};
 use mpsbench::solver::Solver;
 use mpsbench::timing::{process_cpu_seconds, Phase};
 
 const CHUNK: usize = 10;
 
+/// How one solver of the comparison renumbers.
+#[derive(Clone, Copy)]
+enum Setting {
+    /// The solver's own renumbering every K steps (0 = never).
+    Solver(usize),
+    /// Fluid only, every K steps.
+    Fluid(usize),
+    /// All particles by cells of side F l0, every K steps.
+    Cells(Real, usize),
+}
+
+fn parse(s: &str) -> Setting {
+    if let Some(k) = s.strip_prefix('f') {
+        Setting::Fluid(k.parse().expect("fK"))
+    } else if let Some(rest) = s.strip_prefix('c') {
+        let (f, k) = rest.split_once(':').expect("cF:K");
+        Setting::Cells(f.parse().expect("F"), k.parse().expect("K"))
+    } else {
+        Setting::Solver(s.parse().expect("K"))
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let a_over_l0: f64 = args.first().map_or(50.0, |s| s.parse().unwrap());
-    let t_end: f64 = args.get(1).map_or(0.3, |s| s.parse().unwrap());
-    let specs: Vec<String> = if args.len() > 2 {
-        args[2..].to_vec()
+    let split = args.iter().position(|a| a == "--").unwrap_or(args.len());
+    let scene = args.first().expect("a scene file");
+    let mut sets: Vec<String> = args[1..split].to_vec();
+    sets.push("reorder_interval=0".into());
+    let names: Vec<String> = if split + 1 < args.len() {
+        args[split + 1..].to_vec()
     } else {
-        vec!["0".into(), "50".into()]
+        vec!["0".into(), "20".into()]
     };
-    let c = DamBreakConfig {
-        a_over_l0,
-        ..Default::default()
+    let cfg = RunConfig::load(Path::new(scene), None, &sets).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        cfg.variant.kernel == KernelKind::Wendland
+            && cfg.variant.gradient == GradientKind::MinPressure,
+        "the example is built for the default kernel and gradient"
+    );
+    let settings: Vec<(String, Setting)> = names.iter().map(|n| (n.clone(), parse(n))).collect();
+    let variant = |s: Setting| {
+        let mut v = cfg.variant.clone();
+        if let Setting::Solver(k) = s {
+            v.reorder_interval = k;
+        }
+        v
     };
+    type W = Wendland;
+    type M = MinPressure;
+    match &cfg.scene {
+        SceneConfig::DamBreak(c) => compare(&settings, c.t_end, |s| {
+            dam_break::solver::<W, M>(c, &variant(s))
+        }),
+        SceneConfig::Tank(c) => {
+            compare(&settings, c.t_end, |s| tank::solver::<W, M>(c, &variant(s)))
+        }
+        SceneConfig::Ogee(c) => compare(&settings, c.t_end, |s| {
+            ogee_run::solver::<W, M>(c, &variant(s)).solver
+        }),
+    }
+    println!(
+        "scene {scene}, sets {:?}, one thread, chunks of {CHUNK} steps round-robin",
+        &sets
+    );
+}
+
+fn compare<D: Domain>(
+    settings: &[(String, Setting)],
+    t_end: Real,
+    make: impl Fn(Setting) -> Solver<Wendland, MinPressure, D>,
+) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
-    type S = Solver<Wendland, MinPressure, BoxDomain>;
-    let mut runs: Vec<(String, S, f64, usize)> = specs
+    // (name, setting, solver, CPU seconds, PPE iterations, running)
+    let mut runs: Vec<_> = settings
         .iter()
-        .map(|spec| {
-            let k = if spec.starts_with('f') {
-                0
-            } else {
-                spec.parse().unwrap()
-            };
-            let v = Variant {
-                reorder_interval: k,
-                ..Variant::default()
-            };
-            let s = dam_break::solver::<Wendland, MinPressure>(&c, &v);
-            (spec.clone(), s, 0.0, 0)
-        })
+        .map(|(n, s)| (n.clone(), *s, make(*s), 0.0, 0usize, true))
         .collect();
-    let (mut cells, mut scratch, mut order) =
-        (CellList::default(), PermuteScratch::default(), Vec::new());
+    let (mut cells, mut scratch, mut order) = (
+        CellList::default(),
+        PermuteScratch::default(),
+        Vec::<u32>::new(),
+    );
     pool.install(|| loop {
         let mut active = false;
-        for (spec, s, cpu, iters) in runs.iter_mut() {
-            if s.t >= t_end - 1e-12 {
+        for (name, setting, s, cpu, iters, running) in runs.iter_mut() {
+            if !*running {
                 continue;
             }
             active = true;
-            let fluid_every: usize = spec.strip_prefix('f').map_or(0, |k| k.parse().unwrap());
             let c0 = process_cpu_seconds();
             for _ in 0..CHUNK {
-                if fluid_every > 0 && s.step.is_multiple_of(fluid_every) {
-                    let p = &mut s.particles;
-                    cells.build(&p.pos, s.params.radii.re_max());
-                    order.clear();
-                    order.extend(
-                        cells
-                            .sorted()
-                            .iter()
-                            .filter(|&&i| p.kind[i as usize] == Kind::Fluid),
-                    );
-                    order
-                        .extend((0..p.len() as u32).filter(|&i| p.kind[i as usize] != Kind::Fluid));
-                    p.permute(&order, &mut scratch);
+                let due = |k: usize| k > 0 && s.step.is_multiple_of(k);
+                match *setting {
+                    Setting::Fluid(k) if due(k) => {
+                        let p = &mut s.particles;
+                        cells.build(&p.pos, s.params.radii.re_max());
+                        order.clear();
+                        let sorted = cells.sorted();
+                        order.extend(
+                            sorted
+                                .iter()
+                                .filter(|&&i| p.kind[i as usize] == Kind::Fluid),
+                        );
+                        order.extend(
+                            (0..p.len() as u32).filter(|&i| p.kind[i as usize] != Kind::Fluid),
+                        );
+                        p.permute(&order, &mut scratch);
+                    }
+                    Setting::Cells(f, k) if due(k) => {
+                        let p = &mut s.particles;
+                        cells.build(&p.pos, f * s.params.l0);
+                        p.permute(cells.sorted(), &mut scratch);
+                    }
+                    _ => {}
                 }
                 if let Some(d) = s.step() {
                     // Stop this one; its figures are per step up to here.
-                    println!("{spec}: diverged at t = {}: {}", s.t, d.reason);
-                    s.t = Real::INFINITY;
+                    println!("{name}: diverged at t = {}: {}", s.t, d.reason);
+                    *running = false;
                     break;
                 }
                 *iters += s.last.ppe_iterations;
                 if s.t >= t_end - 1e-12 {
+                    *running = false;
                     break;
                 }
             }
@@ -100,20 +169,18 @@ fn main() {
             break;
         }
     });
-    println!("dam break a/l0 = {a_over_l0} (H/l0 = {}), t_end = {t_end} s, one thread, chunks of {CHUNK} steps round-robin", 2.0 * a_over_l0);
-    print!("| reorder_interval | particles | steps | CPU s | particle-steps/CPU-s | PPE it/step |");
+    print!("| setting | particles | steps | CPU s | particle-steps/CPU-s | PPE it/step |");
     for p in Phase::ALL {
         print!(" {} ms/step |", p.name());
     }
     println!();
-    for (k, s, cpu, iters) in &runs {
+    for (name, _, s, cpu, iters, _) in &runs {
         let steps = s.step as f64;
-        let n = s.particles.len() as f64;
         print!(
-            "| {k} | {} | {} | {cpu:.2} | {:.1} k | {:.2} |",
+            "| {name} | {} | {} | {cpu:.2} | {:.1} k | {:.2} |",
             s.particles.len(),
             s.step,
-            n * steps / cpu / 1e3,
+            s.particles.len() as f64 * steps / cpu / 1e3,
             *iters as f64 / steps
         );
         for p in Phase::ALL {

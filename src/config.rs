@@ -197,8 +197,10 @@ pub struct Variant {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt: Option<f64>,
     /// Every this many steps the particles are renumbered in cell order
-    /// (memory locality of the neighbour search, the PPE and the sweeps);
-    /// 0 = never. Changes only the summation order, not the method.
+    /// (cells of side l0, row by row: memory locality and a better IC(0)
+    /// ordering); 0 = never. Not a change of method, but of the summation
+    /// order and of the order in which the collision model (§2.3, a
+    /// sequential sweep over pairs in index order) applies its impulses.
     pub reorder_interval: usize,
     pub collision: Collision,
     /// implicit (I-MPS, the PPE) | weakly_compressible (WC-MPS, §5).
@@ -264,10 +266,11 @@ impl Default for Variant {
 
 /// Default of `reorder_interval` (steps between renumberings in cell order).
 /// Measured on the dam break, one thread, t_end = 0.3 s, paired runs
-/// (`examples/reorder_ab.rs`): particle-steps per CPU-second +10 % at
-/// H/l0 = 50 and +11-12 % at H/l0 = 100 against no renumbering, mostly
-/// fewer IC(0)-PCG iterations (23.2 -> 18.6 and 40.7 -> 34.3 per step) and a
-/// cheaper PPE assembly; 10 and 20 tie, 50 and 100 give 1-2 points less.
+/// (`examples/reorder_ab.rs`, cells of side l0): particle-steps per
+/// CPU-second +9-10 % at H/l0 = 50 and +13 % at H/l0 = 100 against no
+/// renumbering, mostly fewer IC(0)-PCG iterations (23.2 -> 17.9 and
+/// 40.7 -> 32.0 per step); tank and ogee within 2 %. At H/l0 = 50 every
+/// 10, 20 and 50 steps tie, 100 gives a point less.
 pub const REORDER_INTERVAL: usize = 20;
 
 /// Keys whose default is "absent" (`Option`), so that `--set` knows them.

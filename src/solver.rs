@@ -474,20 +474,22 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         self.times.lap(Phase::Boundaries, lap);
     }
 
-    /// Renumbers the particles in the order of the cell list (cells of side
-    /// re_max row by row, particles of one cell in their old order), so that
-    /// neighbours are close in memory. Deterministic and independent of the
-    /// thread count (a stable counting sort). Only `particles` needs
-    /// permuting: every other per-particle array of the solver (neighbour
-    /// lists, `interior`, `acc`, `n_old`, `div`, the PPE maps and warm start
-    /// `x`, the BC-C wall distances) is rebuilt from the particles before it
-    /// is read in a step, and the open boundaries keep no indices across
-    /// steps. Callers must not hold particle indices across steps; after a
-    /// call from outside a step, `nbr` and `interior` describe the old
-    /// numbering until the next step rebuilds them.
+    /// Renumbers the particles in cell order with cells of side l0, row by
+    /// row (bottom to top, left to right; particles of one cell in their old
+    /// order): close to the row-major lattice order the scenes are built
+    /// in, kept as the fluid moves, with the walls and dummies mixed in.
+    /// Measured better than cells of side re_max (the neighbour-search
+    /// cells), which cost the ogee 8 % (README, "Performance"). Deterministic
+    /// and independent of the thread count (a stable counting sort). Only
+    /// `particles` needs permuting: every other per-particle array of the
+    /// solver (neighbour lists, `interior`, `acc`, `n_old`, `div`, the PPE
+    /// maps and warm start `x`, the BC-C wall distances) is rebuilt from the
+    /// particles before it is read in a step, and the open boundaries keep
+    /// no indices across steps. Callers must not hold particle indices
+    /// across steps; after a call from outside a step, `nbr` and `interior`
+    /// describe the old numbering until the next step rebuilds them.
     pub fn reorder(&mut self) {
-        let re_max = self.params.radii.re_max();
-        self.cells.build(&self.particles.pos, re_max);
+        self.cells.build(&self.particles.pos, self.params.l0);
         self.particles
             .permute(self.cells.sorted(), &mut self.reorder_scratch);
     }

@@ -1,7 +1,11 @@
-//! Renumbering the particles in cell order (`reorder_interval`) changes
-//! only the memory layout and the summation order: the state after a step
-//! is the permuted state of a step without renumbering, to round-off, and a
-//! whole run gives the same metrics within the solver tolerance.
+//! Renumbering the particles in cell order (`reorder_interval`) changes the
+//! memory layout and the summation order: the state after a step is the
+//! permuted state of a step without renumbering, to round-off, and a whole
+//! run gives the same metrics within the solver tolerance. The collision
+//! model (§2.3) is a sequential sweep over pairs in index order, so once
+//! it acts the renumbering also changes the order of its impulses (not
+//! round-off); the dam-break checks below stay in the collision-free start
+//! of the collapse and assert that no collision happened.
 
 use std::path::Path;
 
@@ -59,9 +63,10 @@ fn a_step_is_equivariant_under_the_cell_order_permutation() {
     for _ in 0..40 {
         a.step();
         b.step();
+        assert_eq!(a.last.collisions, 0);
     }
     let mut cells = CellList::default();
-    cells.build(&a.particles.pos, a.params.radii.re_max());
+    cells.build(&a.particles.pos, a.params.l0);
     let order: Vec<usize> = cells.sorted().iter().map(|&i| i as usize).collect();
     assert!(
         order.iter().enumerate().any(|(k, &i)| k != i),
@@ -74,6 +79,7 @@ fn a_step_is_equivariant_under_the_cell_order_permutation() {
         assert_eq!(a.particles.count(k), b.particles.count(k));
     }
     assert!(a.step().is_none() && b.step().is_none());
+    assert_eq!(a.last.collisions + b.last.collisions, 0);
     // One step: summation order only. Measured differences are 3e-16
     // (position), 6e-17 (velocity) and 1e-15 (pressure) of the scales;
     // 1e-12 leaves room for other compilers and CPUs and is far below what
@@ -95,6 +101,7 @@ fn a_run_with_renumbering_matches_one_without() {
     let (mut a, mut b) = (dam(0), dam(7));
     for _ in 0..60 {
         assert!(a.step().is_none() && b.step().is_none());
+        assert_eq!(a.last.collisions + b.last.collisions, 0);
     }
     let pa = &a.particles;
     let order: Vec<usize> = b
