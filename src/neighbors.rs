@@ -22,6 +22,9 @@ pub struct CellList {
     start: Vec<u32>,
     /// Particle ids in cell order.
     sorted: Vec<u32>,
+    /// Their positions in the same order, so that a search streams through
+    /// contiguous memory instead of gathering `pos[j]`.
+    sorted_pos: Vec<Vec2>,
     /// Cell id of every particle (scratch of the sort).
     cell_of: Vec<u32>,
     /// Running insertion cursor per cell (scratch of the sort).
@@ -75,34 +78,85 @@ impl CellList {
             self.sorted[*slot as usize] = i as u32;
             *slot += 1;
         }
+        self.sorted_pos.resize(pos.len(), [0.0; 2]);
+        let sorted = &self.sorted;
+        self.sorted_pos
+            .par_iter_mut()
+            .with_min_len(crate::par::MIN_LEN)
+            .zip(sorted.par_iter())
+            .for_each(|(q, &j)| *q = pos[j as usize]);
     }
 
-    /// Calls `f(j)` for every particle j != i with |p - pos[j]| < radius,
-    /// where `radius` must not exceed the cell size.
+    /// The ranges of `sorted` that hold the cells around the cell of p: one
+    /// contiguous range per cell row (at most three), empty ones `0..0`.
+    #[inline(always)]
+    fn ranges_around(&self, p: Vec2) -> [(usize, usize); 3] {
+        let mut out = [(0, 0); 3];
+        let cx = ((p[0] - self.origin[0]) / self.cell).floor() as i64;
+        let cy = ((p[1] - self.origin[1]) / self.cell).floor() as i64;
+        let x0 = (cx - 1).max(0);
+        let x1 = (cx + 1).min(self.nx as i64 - 1);
+        if x0 > x1 {
+            return out;
+        }
+        for (slot, iy) in out.iter_mut().zip(cy - 1..=cy + 1) {
+            if iy < 0 || iy >= self.ny as i64 {
+                continue;
+            }
+            let row = iy as usize * self.nx;
+            *slot = (
+                self.start[row + x0 as usize] as usize,
+                self.start[row + x1 as usize + 1] as usize,
+            );
+        }
+        out
+    }
+
+    /// The number of particles j != i of the built set with
+    /// |pos[i] - pos[j]| < radius (radius at most the cell size). Counts
+    /// without branches (a comparison added as 0 or 1), which the compiler
+    /// can vectorise; particle i itself is counted and then taken off.
     #[inline]
-    pub fn for_each_within(&self, pos: &[Vec2], i: usize, radius: Real, mut f: impl FnMut(usize)) {
+    pub fn count_within(&self, pos: &[Vec2], i: usize, radius: Real) -> usize {
         debug_assert!(radius <= self.cell * (1.0 + 1e-12));
         let p = pos[i];
         let r2 = radius * radius;
-        let cx = ((p[0] - self.origin[0]) / self.cell).floor() as i64;
-        let cy = ((p[1] - self.origin[1]) / self.cell).floor() as i64;
-        for iy in (cy - 1).max(0)..=(cy + 1).min(self.ny as i64 - 1) {
-            let row = iy as usize * self.nx;
-            let x0 = (cx - 1).max(0) as usize;
-            let x1 = ((cx + 1).min(self.nx as i64 - 1)) as usize;
-            if x0 > x1 {
-                continue;
-            }
-            // Cells x0..=x1 of one row are contiguous in `sorted`.
-            let a = self.start[row + x0] as usize;
-            let b = self.start[row + x1 + 1] as usize;
-            for &j in &self.sorted[a..b] {
-                let j = j as usize;
-                if j != i && norm2(sub(pos[j], p)) < r2 {
-                    f(j);
-                }
+        let mut hits = 0usize;
+        for (a, b) in self.ranges_around(p) {
+            hits += self.sorted_pos[a..b]
+                .iter()
+                .map(|q| (norm2(sub(*q, p)) < r2) as usize)
+                .sum::<usize>();
+        }
+        hits - 1
+    }
+
+    /// Writes into `row` the particles that [`CellList::count_within`]
+    /// counts, in cell order, and returns how many it wrote; `row` must have
+    /// exactly that length. Branch-free: every candidate is written at the
+    /// cursor, which moves on only for a neighbour (a miss is overwritten by
+    /// the next neighbour). A miss after the row is full would land on its
+    /// last entry, so the cursor is clamped and the last neighbour kept
+    /// aside and put back at the end.
+    #[inline]
+    pub fn fill_within(&self, pos: &[Vec2], i: usize, radius: Real, row: &mut [u32]) -> usize {
+        let len = row.len();
+        if len == 0 {
+            return 0;
+        }
+        let p = pos[i];
+        let r2 = radius * radius;
+        let (mut k, mut last) = (0usize, 0u32);
+        for (a, b) in self.ranges_around(p) {
+            for (q, &j) in self.sorted_pos[a..b].iter().zip(&self.sorted[a..b]) {
+                let hit = (norm2(sub(*q, p)) < r2) & (j as usize != i);
+                row[k.min(len - 1)] = j;
+                last = if hit { j } else { last };
+                k += hit as usize;
             }
         }
+        row[len - 1] = last;
+        k
     }
 
     /// Particle ids in cell order (for reordering and cache-friendly sweeps).
@@ -140,10 +194,11 @@ impl NeighborList {
             .with_min_len(crate::par::MIN_LEN)
             .enumerate()
             .for_each(|(i, c)| {
-                *c = 0;
-                if searches(i) {
-                    cells.for_each_within(pos, i, radius, |_| *c += 1);
-                }
+                *c = if searches(i) {
+                    cells.count_within(pos, i, radius)
+                } else {
+                    0
+                };
             });
         offsets_from_counts(&self.counts, &mut self.offsets);
         self.indices.resize(self.offsets[n], 0);
@@ -158,11 +213,7 @@ impl NeighborList {
             // `indices` (offsets were summed from the same counts), and the
             // second pass finds exactly the neighbours counted in the first.
             let row = unsafe { out.range(a, b) };
-            let mut k = 0;
-            cells.for_each_within(pos, i, radius, |j| {
-                row[k] = j as u32;
-                k += 1;
-            });
+            let k = cells.fill_within(pos, i, radius, row);
             debug_assert_eq!(k, b - a);
         });
     }
