@@ -38,11 +38,7 @@ impl Csr {
             .enumerate()
             .for_each(|(i, yi)| {
                 let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-                let mut s = 0.0;
-                for k in a..b {
-                    s += self.val[k] * x[self.col[k] as usize];
-                }
-                *yi = s;
+                *yi = row_dot(&self.val[a..b], &self.col[a..b], x);
             });
     }
 
@@ -58,6 +54,32 @@ impl Csr {
             Err(_) => 0.0,
         }
     }
+}
+
+/// Sum of `val[k] * x[col[k]]`: the sparse dot of one matrix row with x.
+///
+/// Four partial sums instead of one: a single running sum makes every
+/// multiply-add wait for the previous add (floating-point latency), which
+/// bound the SpMV and the IC(0) sweeps; four independent chains overlap.
+/// The order of the additions is fixed by the row alone, so results do not
+/// depend on the thread count.
+#[inline(always)]
+pub(crate) fn row_dot(val: &[f64], col: &[u32], x: &[f64]) -> f64 {
+    let m = val.len().min(col.len());
+    let (val, col) = (&val[..m], &col[..m]);
+    let mut s = [0.0; 4];
+    let (mut vc, mut cc) = (val.chunks_exact(4), col.chunks_exact(4));
+    for (v, c) in (&mut vc).zip(&mut cc) {
+        s[0] += v[0] * x[c[0] as usize];
+        s[1] += v[1] * x[c[1] as usize];
+        s[2] += v[2] * x[c[2] as usize];
+        s[3] += v[3] * x[c[3] as usize];
+    }
+    let mut t = (s[0] + s[1]) + (s[2] + s[3]);
+    for (v, c) in vc.remainder().iter().zip(cc.remainder()) {
+        t += v * x[*c as usize];
+    }
+    t
 }
 
 /// Outcome of one linear solve.

@@ -3,7 +3,7 @@
 //! 2x at large N here (brief, measured) and because it warm-starts from the
 //! previous pressure.
 
-use super::{Csr, SolveStats};
+use super::{row_dot, Csr, SolveStats};
 use crate::par;
 use rayon::prelude::*;
 
@@ -33,6 +33,11 @@ pub struct Ic0 {
     row_ptr: Vec<usize>,
     col: Vec<u32>,
     val: Vec<f64>,
+    /// L^T by rows (L by columns), diagonal first in each row, so that the
+    /// backward sweep gathers like the forward one instead of scattering.
+    t_ptr: Vec<usize>,
+    t_col: Vec<u32>,
+    t_val: Vec<f64>,
     /// Scratch of `factor`: where each column sits in the row being factored.
     slot: Vec<u32>,
 }
@@ -91,6 +96,36 @@ impl Ic0 {
             }
         }
         self.val.pop();
+        self.transpose();
+    }
+
+    /// Fills `t_*` with L^T (a counting sort of L's entries by column; rows
+    /// of L^T come out in increasing column order, the diagonal first).
+    fn transpose(&mut self) {
+        let n = self.row_ptr.len() - 1;
+        self.t_ptr.clear();
+        self.t_ptr.resize(n + 1, 0);
+        for &c in &self.col {
+            self.t_ptr[c as usize + 1] += 1;
+        }
+        for i in 0..n {
+            self.t_ptr[i + 1] += self.t_ptr[i];
+        }
+        self.t_col.resize(self.col.len(), 0);
+        self.t_val.resize(self.col.len(), 0.0);
+        // `slot` serves as the cursor (`factor` resets it before use).
+        for i in 0..n {
+            self.slot[i] = self.t_ptr[i] as u32;
+        }
+        for i in 0..n {
+            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
+                let c = self.col[k] as usize;
+                let dst = self.slot[c] as usize;
+                self.t_col[dst] = i as u32;
+                self.t_val[dst] = self.val[k];
+                self.slot[c] += 1;
+            }
+        }
     }
 
     /// z = (L L^T)^{-1} r: forward then backward substitution.
@@ -98,19 +133,13 @@ impl Ic0 {
         let n = r.len();
         for i in 0..n {
             let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-            let mut s = r[i];
-            for k in a..b - 1 {
-                s -= self.val[k] * z[self.col[k] as usize];
-            }
-            z[i] = s / self.val[b - 1];
+            let s = row_dot(&self.val[a..b - 1], &self.col[a..b - 1], z);
+            z[i] = (r[i] - s) / self.val[b - 1];
         }
         for i in (0..n).rev() {
-            let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-            z[i] /= self.val[b - 1];
-            let zi = z[i];
-            for k in a..b - 1 {
-                z[self.col[k] as usize] -= self.val[k] * zi;
-            }
+            let (a, b) = (self.t_ptr[i], self.t_ptr[i + 1]);
+            let s = row_dot(&self.t_val[a + 1..b], &self.t_col[a + 1..b], z);
+            z[i] = (z[i] - s) / self.t_val[a];
         }
     }
 }
@@ -305,6 +334,33 @@ mod tests {
                 assert_eq!(got, want, "row {i}, seed {seed}");
             }
             assert_eq!(ic.val.len(), ic.col.len());
+        }
+    }
+
+    /// `apply` inverts L L^T: L (L^T z) gives back r to rounding (the sweeps
+    /// are exact substitutions, so only about n_row * eps per entry is lost).
+    #[test]
+    fn ic0_apply_solves_with_the_factor() {
+        let a = matrix(11, 8, 4);
+        let mut ic = Ic0::default();
+        ic.factor(&a);
+        let l = reference(&a);
+        let mut rng = SplitMix64(9);
+        let r: Vec<f64> = (0..a.n)
+            .map(|_| rng.next_u64() as f64 / u64::MAX as f64 - 0.5)
+            .collect();
+        let mut z = vec![0.0; a.n];
+        ic.apply(&r, &mut z);
+        // y = L^T z, then L y.
+        let mut y = vec![0.0; a.n];
+        for (i, row) in l.iter().enumerate() {
+            for (&c, &v) in row {
+                y[c] += v * z[i];
+            }
+        }
+        for (i, row) in l.iter().enumerate() {
+            let back: f64 = row.iter().map(|(&c, &v)| v * y[c]).sum();
+            assert!((back - r[i]).abs() < 1e-12, "row {i}: {back} vs {}", r[i]);
         }
     }
 }
