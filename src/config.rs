@@ -241,7 +241,11 @@ impl Default for Variant {
             wall: WallKind::Staircase,
             dummy_pressure: DummyPressure::Hydrostatic,
             solver: SolverKind::Iccg,
-            tolerance: 1e-8,
+            // Measured (reports/performance/tolerance.md): from 1e-10 to
+            // 1e-6 the tank pressure error and the dam-break front error do
+            // not move beyond their run-to-run spread, while IC(0)-PCG
+            // needs about a quarter fewer iterations than at 1e-8.
+            tolerance: 1e-6,
             max_iterations: None,
             source: SourceKind::Density,
             // gamma_s = 0.2 as in MPS-Basic [SRC]; the unrelaxed S0 (1.0)
