@@ -63,6 +63,26 @@ fn only_searching_rows_are_filled() {
     assert_eq!(nbr.of(2).len(), 0);
 }
 
+#[test]
+fn coincident_points_are_neighbours_of_each_other() {
+    let pos = vec![[0.3, 0.3], [0.3, 0.3], [0.35, 0.3], [0.9, 0.9]];
+    check(&pos, 0.1);
+}
+
+#[test]
+fn misses_after_the_last_neighbour_do_not_overwrite_it() {
+    // Radius 0.1 (cells of 0.1): particle 0's only neighbour (1) comes
+    // first in cell order, the candidates of the next cell (2, 3) are all
+    // misses and are written at the cursor of a full row.
+    let pos = vec![[0.15, 0.05], [0.12, 0.05], [0.26, 0.05], [0.28, 0.05]];
+    let mut cells = CellList::default();
+    cells.build(&pos, 0.1);
+    let mut nbr = NeighborList::default();
+    nbr.build(&cells, &pos, 0.1, |_| true);
+    assert_eq!(nbr.of(0), &[1]);
+    check(&pos, 0.1);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     #[test]
