@@ -6,7 +6,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use mpsbench::config::SolverKind;
 use mpsbench::neighbors::{CellList, NeighborList};
 use mpsbench::ppe::LinearSolver;
-use mpsbench::scenes::tank::{build, example_ppe, TankConfig};
+use mpsbench::scenes::tank::{build, example_ppe_at, TankConfig};
 
 const SIZES: [f64; 3] = [40.0, 80.0, 160.0];
 
@@ -35,10 +35,16 @@ fn ppe_solve(c: &mut Criterion) {
     let mut g = c.benchmark_group("ppe_solve");
     g.sample_size(10);
     for h in SIZES {
-        let asm = example_ppe(h);
+        let (asm, at, l0) = example_ppe_at(h);
         let n = asm.matrix.n;
-        for kind in [SolverKind::JacobiCg, SolverKind::Iccg, SolverKind::Direct] {
+        for kind in [
+            SolverKind::JacobiCg,
+            SolverKind::Iccg,
+            SolverKind::IccgTwoLevel,
+            SolverKind::Direct,
+        ] {
             let mut solver = LinearSolver::new(kind, 1e-8, None);
+            solver.aggregate(at.iter().copied(), 4.0 * l0);
             let mut x = vec![0.0; n];
             g.bench_with_input(BenchmarkId::new(format!("{kind:?}"), n), &asm, |b, asm| {
                 b.iter(|| {

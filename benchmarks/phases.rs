@@ -118,6 +118,10 @@ fn phases(c: &mut Criterion) {
                 b.iter(|| pool.install(|| asm.assemble::<Wendland>(geo, inputs)))
             });
             let mut lin = LinearSolver::new(prm.solver, prm.tolerance, prm.max_iterations);
+            lin.aggregate(
+                asm.particle_of.iter().map(|&i| p.pos[i as usize]),
+                prm.coarse_cell_size(),
+            );
             let warm: Vec<f64> = asm
                 .particle_of
                 .iter()

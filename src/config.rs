@@ -74,6 +74,9 @@ pub enum WallKind {
 pub enum SolverKind {
     /// Conjugate gradients with an incomplete-Cholesky IC(0) preconditioner.
     Iccg,
+    /// IC(0) plus a coarse-grid correction on aggregates of particles
+    /// (src/ppe/coarse.rs): iterations that grow much slower with N.
+    IccgTwoLevel,
     /// Conjugate gradients with a Jacobi (diagonal) preconditioner.
     JacobiCg,
     /// faer's supernodal sparse Cholesky factorisation.
@@ -180,6 +183,9 @@ pub struct Variant {
     pub solver: SolverKind,
     /// Relative residual tolerance ||r|| <= tolerance ||b|| of the iterative solvers.
     pub tolerance: f64,
+    /// iccg_two_level: side of the aggregation cells of the coarse-grid
+    /// correction, in units of l0 (raised to re_max where smaller).
+    pub coarse_cell: f64,
     /// Iteration cap; when absent, max(2000, 10 sqrt(N_u)) (MPS_METHOD.md §2.4).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_iterations: Option<usize>,
@@ -240,13 +246,17 @@ impl Default for Variant {
             surface_theta: 0.2,
             wall: WallKind::Staircase,
             dummy_pressure: DummyPressure::Hydrostatic,
-            solver: SolverKind::Iccg,
+            // Measured (README, "Performance"): the coarse-grid correction
+            // keeps the PCG iterations nearly flat in N where IC(0) alone
+            // grows like sqrt(N), and costs nothing at small N.
+            solver: SolverKind::IccgTwoLevel,
             // Measured (reports/performance/tolerance.md): from 1e-10 to
             // 1e-6 the tank pressure error and the dam-break front error do
             // not move beyond their run-to-run spread, while IC(0)-PCG
             // needs about a quarter fewer iterations than at 1e-8.
             tolerance: 1e-6,
             max_iterations: None,
+            coarse_cell: 4.0,
             source: SourceKind::Density,
             // gamma_s = 0.2 as in MPS-Basic [SRC]; the unrelaxed S0 (1.0)
             // diverged on the tank within 0.3 s (README, "Defaults").
@@ -314,6 +324,13 @@ impl Variant {
                 "tolerance",
                 self.tolerance.to_string(),
                 "allowed: 0 < tolerance < 1",
+            ));
+        }
+        if !(self.coarse_cell > 0.0 && self.coarse_cell.is_finite()) {
+            return Err(bad(
+                "coarse_cell",
+                self.coarse_cell.to_string(),
+                "allowed: a positive number (units of l0)",
             ));
         }
         if self.max_iterations == Some(0) {

@@ -64,6 +64,8 @@ pub struct Params {
     pub solver: SolverKind,
     pub tolerance: Real,
     pub max_iterations: Option<usize>,
+    /// iccg_two_level: aggregation cell side in units of l0.
+    pub coarse_cells: Real,
     /// t_ramp: gravity grows linearly from 0 to g over [0, t_ramp] (§3.7).
     pub t_ramp: Real,
     /// U_ref: the scene's characteristic speed (sqrt(g H)), a floor under
@@ -83,6 +85,13 @@ pub struct Params {
 }
 
 impl Params {
+    /// Side of the aggregation cells of `iccg_two_level` (m): `coarse_cell`
+    /// l0, at least the coupling radius re_max so that A_c keeps a 3x3
+    /// stencil (src/ppe/coarse.rs).
+    pub fn coarse_cell_size(&self) -> Real {
+        (self.coarse_cells * self.l0).max(1.0001 * self.radii.re_max())
+    }
+
     pub fn new<K: Kernel>(v: &Variant, l0: Real, t_ramp: Real, u_ref: Real) -> Self {
         let c0 = wcmps::sound_speed(v, u_ref);
         Params {
@@ -104,6 +113,7 @@ impl Params {
             solver: v.solver,
             tolerance: v.tolerance,
             max_iterations: v.max_iterations,
+            coarse_cells: v.coarse_cell,
             t_ramp,
             u_ref,
             pressure: v.pressure,
@@ -382,6 +392,13 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         self.x.resize(nu_count, 0.0);
         for (x, &i) in self.x.iter_mut().zip(&self.asm.particle_of) {
             *x = p.pressure[i as usize];
+        }
+        if prm.solver == SolverKind::IccgTwoLevel {
+            let pos = &p.pos;
+            self.linear.aggregate(
+                self.asm.particle_of.iter().map(|&i| pos[i as usize]),
+                prm.coarse_cell_size(),
+            );
         }
         let stats = self
             .linear

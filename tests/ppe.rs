@@ -1,9 +1,10 @@
-//! PPE solvers: PCG (Jacobi, IC(0)) agrees with faer's sparse Cholesky on a
-//! matrix assembled from a real MPS particle configuration.
+//! PPE solvers: PCG (Jacobi, IC(0), IC(0) with the coarse-grid correction)
+//! agrees with faer's sparse Cholesky on a matrix assembled from a real MPS
+//! particle configuration.
 
 use mpsbench::config::SolverKind;
 use mpsbench::ppe::{Assembly, LinearSolver};
-use mpsbench::scenes::tank::example_ppe;
+use mpsbench::scenes::tank::{example_ppe, example_ppe_at};
 
 fn assembled() -> Assembly {
     example_ppe(16.0)
@@ -72,4 +73,37 @@ fn warm_start_from_the_solution_needs_no_iterations() {
     LinearSolver::new(SolverKind::Direct, 1e-8, None).solve(&asm.matrix, &asm.rhs, &mut x);
     let st = LinearSolver::new(SolverKind::Iccg, 1e-6, None).solve(&asm.matrix, &asm.rhs, &mut x);
     assert_eq!(st.iterations, 0);
+}
+
+#[test]
+fn two_level_agrees_with_direct() {
+    // H/l0 = 40 (about 1 600 unknowns), a smooth solution P = 1 - y/H
+    // (the kind of error the coarse correction is for), from zero.
+    let (asm, at, l0) = example_ppe_at(40.0);
+    let a = &asm.matrix;
+    let h = 40.0 * l0;
+    let want: Vec<f64> = at.iter().map(|p| 1.0 - p[1] / h).collect();
+    let mut b = vec![0.0; a.n];
+    a.spmv(&want, &mut b);
+    let mut x = vec![0.0; a.n];
+    for cell in [3.1, 4.0, 8.0] {
+        let mut s = LinearSolver::new(SolverKind::IccgTwoLevel, 1e-10, None);
+        s.aggregate(at.iter().copied(), cell * l0);
+        x.iter_mut().for_each(|v| *v = 0.0);
+        let st = s.solve(a, &b, &mut x);
+        assert!(st.converged, "cell {cell}: {st:?}");
+        // 1e-10 on the residual of a well-conditioned system (see
+        // pcg_agrees_with_direct): 1e-6 of max |P| = 1.
+        let err = x
+            .iter()
+            .zip(&want)
+            .map(|(u, v)| (u - v).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-6, "cell {cell}: max error {err:e}");
+    }
+    // Without aggregates for this matrix, one aggregate: still a valid
+    // preconditioner.
+    x.iter_mut().for_each(|v| *v = 0.0);
+    let st = LinearSolver::new(SolverKind::IccgTwoLevel, 1e-10, None).solve(a, &b, &mut x);
+    assert!(st.converged, "{st:?}");
 }

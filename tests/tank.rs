@@ -63,10 +63,11 @@ fn every_solver_gives_the_same_physics() {
         &mut |_| {},
     )
     .unwrap();
-    for s in ["iccg", "jacobi_cg"] {
+    for s in ["iccg", "iccg_two_level", "jacobi_cg"] {
         let cfg = coarse(&["t_end=0.3", &format!("solver={s}")]);
         let out = run(&cfg, threads(1), &mut |_| {}).unwrap();
-        // Tolerance 1e-8 on the residual: pressures agree to ~1e-6, far below
+        // Default tolerance 1e-6 on the residual: at H/l0 = 10 the PPE is
+        // well conditioned, so pressures agree to ~1e-5 relative, far below
         // the 1e-3 allowed here on an error metric of order 0.05.
         let (a, b) = (
             metric(&base, "pressure_l2_rel"),
@@ -84,4 +85,28 @@ fn a_blown_up_run_is_recorded_as_diverged() {
     assert_eq!(out.metrics()["diverged"], serde_json::json!(true));
     let d = out.divergence.expect("must diverge");
     assert!(!d.reason.is_empty() && d.step > 0);
+}
+
+#[test]
+fn the_coarse_correction_saves_iterations_on_a_finer_tank() {
+    // H/l0 = 60 (about 4 400 particles), 0.1 s (about 60 steps) from the
+    // hydrostatic start. The coarse-grid correction targets the error that
+    // is smooth over the tank, which IC(0) damps slowest and which grows in
+    // weight with H/l0; measured here 1.5-2x fewer iterations from H/l0 =
+    // 60 up (README, "Performance"); 0.85 leaves room for the variations
+    // between machines' rounding.
+    let its = |solver: &str| {
+        let sets = [
+            "h_over_l0=60".to_string(),
+            "t_end=0.1".into(),
+            "t_ramp=0".into(),
+            format!("solver={solver}"),
+        ];
+        let cfg = RunConfig::load(Path::new("benchmarks/tank.toml"), None, &sets).unwrap();
+        let out = run(&cfg, threads(1), &mut |_| {}).unwrap_or_else(|e| panic!("{e:#}"));
+        metric(&out, "ppe_iterations_mean")
+    };
+    let (ic, two) = (its("iccg"), its("iccg_two_level"));
+    eprintln!("iterations per step: iccg {ic}, iccg_two_level {two}");
+    assert!(two < 0.85 * ic, "iccg_two_level {two} vs iccg {ic}");
 }

@@ -10,12 +10,14 @@
 //! representation and a conversion per step for no gain.
 
 pub mod assemble;
+pub mod coarse;
 pub mod direct;
 pub mod pcg;
 
 pub use assemble::{Assembly, PpeInputs};
 
 use crate::config::SolverKind;
+use crate::math::Vec2;
 
 /// A square sparse matrix in compressed-row form, column indices sorted
 /// within each row.
@@ -116,6 +118,15 @@ impl LinearSolver {
         }
     }
 
+    /// For `iccg_two_level`: the positions of the unknowns of the next
+    /// solve, aggregated into square cells of side `h` (at least the
+    /// matrix's coupling radius). Other solvers ignore it.
+    pub fn aggregate(&mut self, pos: impl ExactSizeIterator<Item = Vec2> + Clone, h: f64) {
+        if self.kind == SolverKind::IccgTwoLevel {
+            self.work.coarse.aggregate(pos, h);
+        }
+    }
+
     /// Solves A x = b; `x` holds the warm start on entry.
     pub fn solve(&mut self, a: &Csr, b: &[f64], x: &mut [f64]) -> SolveStats {
         let cap = self
@@ -127,6 +138,15 @@ impl LinearSolver {
                 b,
                 x,
                 pcg::Precond::Ic0,
+                self.tolerance,
+                cap,
+                &mut self.work,
+            ),
+            SolverKind::IccgTwoLevel => pcg::solve(
+                a,
+                b,
+                x,
+                pcg::Precond::Ic0Coarse,
                 self.tolerance,
                 cap,
                 &mut self.work,

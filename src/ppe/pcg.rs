@@ -12,6 +12,8 @@ use rayon::prelude::*;
 pub enum Precond {
     Jacobi,
     Ic0,
+    /// IC(0) plus the coarse-grid correction of [`super::coarse`].
+    Ic0Coarse,
 }
 
 /// Reusable vectors of the iteration (no allocation per step once warm).
@@ -24,6 +26,7 @@ pub struct Workspace {
     inv_diag: Vec<f64>,
     partials: Vec<f64>,
     ic: Ic0,
+    pub(super) coarse: super::coarse::Coarse,
 }
 
 /// Incomplete Cholesky factor L (lower triangle, same pattern as A's lower
@@ -176,6 +179,10 @@ pub fn solve(
                 .for_each(|(i, d)| *d = 1.0 / a.diag(i));
         }
         Precond::Ic0 => w.ic.factor(a),
+        Precond::Ic0Coarse => {
+            w.ic.factor(a);
+            w.coarse.factor(a);
+        }
     }
     // r = b - A x
     a.spmv(x, &mut w.q);
@@ -229,6 +236,10 @@ fn apply(precond: Precond, w: &mut Workspace) {
                 .for_each(|(z, (r, d))| *z = r * d)
         }
         Precond::Ic0 => w.ic.apply(&w.r, &mut w.z),
+        Precond::Ic0Coarse => {
+            w.ic.apply(&w.r, &mut w.z);
+            w.coarse.add(&w.r, &mut w.z);
+        }
     }
 }
 

@@ -1,0 +1,178 @@
+//! Coarse-grid correction of the two-level preconditioner (`solver =
+//! "iccg_two_level"`): M^{-1} r = IC(0)^{-1} r + P A_c^{-1} P^T r.
+//!
+//! The unknowns are aggregated by position into square cells of side h_c;
+//! P is the piecewise-constant prolongation (one column per non-empty
+//! cell), A_c = P^T A P the Galerkin coarse matrix, factorised by faer's
+//! sparse Cholesky once per solve. IC(0) removes the error that varies from
+//! particle to particle; its iteration count grows like sqrt(N) because the
+//! error that is smooth over the whole water body (the hydrostatic mode) is
+//! what IC(0) damps slowest. The coarse correction solves for that part
+//! directly. Both terms are symmetric positive definite, so their sum is a
+//! valid CG preconditioner. [PROJ] The additive two-level form is a
+//! textbook choice, not from the MPS literature; measured in README,
+//! "Performance".
+//!
+//! A_c has at most nine entries per row when h_c is at least the matrix's
+//! coupling radius (every pair lies in the same or in adjacent cells); the
+//! caller sizes h_c so, and a matrix that breaks it is solved with IC(0)
+//! alone.
+
+use super::Csr;
+use crate::math::Vec2;
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::Llt;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::Side;
+
+/// Aggregates, coarse matrix and its factor.
+#[derive(Debug, Default)]
+pub struct Coarse {
+    /// Aggregate of each unknown (after [`Coarse::aggregate`]).
+    agg: Vec<u32>,
+    /// Coarse-grid cell (cx, cy) of each aggregate.
+    cell: Vec<(u32, u32)>,
+    /// Coarse grid: aggregate of each cell, `u32::MAX` where empty.
+    grid: Vec<u32>,
+    nx: usize,
+    /// A_c by its 3x3 stencil, then as a symmetric CSR for faer.
+    stencil: Vec<[f64; 9]>,
+    row_ptr: Vec<usize>,
+    col: Vec<usize>,
+    val: Vec<f64>,
+    llt: Option<Llt<usize, f64>>,
+    /// Coarse vector (restricted residual, then coarse correction).
+    rc: Vec<f64>,
+}
+
+impl Coarse {
+    /// Number of aggregates.
+    pub fn len(&self) -> usize {
+        self.cell.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.cell.is_empty()
+    }
+
+    /// Assigns each unknown (at `pos[u]`) to the square cell of side `h`
+    /// that holds it; aggregates are numbered in cell order (row by row).
+    pub fn aggregate(&mut self, pos: impl ExactSizeIterator<Item = Vec2> + Clone, h: f64) {
+        assert!(h > 0.0, "coarse cell size must be positive");
+        let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+        for p in pos.clone() {
+            for d in 0..2 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        let n = pos.len();
+        self.agg.resize(n, 0);
+        self.cell.clear();
+        if n == 0 {
+            return;
+        }
+        let nx = ((hi[0] - lo[0]) / h).floor() as usize + 1;
+        let ny = ((hi[1] - lo[1]) / h).floor() as usize + 1;
+        self.nx = nx;
+        self.grid.clear();
+        self.grid.resize(nx * ny, u32::MAX);
+        let at = |p: Vec2| {
+            let cx = (((p[0] - lo[0]) / h) as usize).min(nx - 1);
+            let cy = (((p[1] - lo[1]) / h) as usize).min(ny - 1);
+            (cx, cy)
+        };
+        // Mark the non-empty cells, then number them in cell order.
+        for p in pos.clone() {
+            let (cx, cy) = at(p);
+            self.grid[cy * nx + cx] = 0;
+        }
+        for (c, g) in self.grid.iter_mut().enumerate() {
+            if *g == 0 {
+                *g = self.cell.len() as u32;
+                self.cell.push(((c % nx) as u32, (c / nx) as u32));
+            }
+        }
+        for (a, p) in self.agg.iter_mut().zip(pos) {
+            let (cx, cy) = at(p);
+            *a = self.grid[cy * nx + cx];
+        }
+    }
+
+    /// Forms A_c = P^T A P and factorises it. Without aggregates for this A
+    /// (none set, or set for another size) every unknown goes into one
+    /// aggregate. Returns false when the Cholesky factorisation failed, in
+    /// which case [`Coarse::add`] does nothing.
+    pub fn factor(&mut self, a: &Csr) -> bool {
+        if self.agg.len() != a.n {
+            self.agg.clear();
+            self.agg.resize(a.n, 0);
+            self.cell.clear();
+            self.cell.push((0, 0));
+            self.grid.clear();
+            self.grid.push(0);
+            self.nx = 1;
+        }
+        let nc = self.cell.len();
+        self.stencil.clear();
+        self.stencil.resize(nc, [0.0; 9]);
+        for i in 0..a.n {
+            let ci = self.agg[i] as usize;
+            let (xi, yi) = self.cell[ci];
+            for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+                let (xj, yj) = self.cell[self.agg[a.col[k] as usize] as usize];
+                let dx = (xj as i64 - xi as i64 + 1) as usize;
+                let dy = (yj as i64 - yi as i64 + 1) as usize;
+                if dx >= 3 || dy >= 3 {
+                    // A coupling beyond the adjacent cells: the aggregation
+                    // does not fit this matrix; solve with IC(0) alone.
+                    self.llt = None;
+                    return false;
+                }
+                self.stencil[ci][dy * 3 + dx] += a.val[k];
+            }
+        }
+        // CSR with increasing columns: stencil order (dy, then dx) visits
+        // the neighbouring aggregates in their numbering order.
+        self.row_ptr.clear();
+        self.col.clear();
+        self.val.clear();
+        self.row_ptr.push(0);
+        let nx = self.nx as i64;
+        let ny = (self.grid.len() / self.nx) as i64;
+        for (ci, s) in self.stencil.iter().enumerate() {
+            let (x, y) = (self.cell[ci].0 as i64, self.cell[ci].1 as i64);
+            for (d, &v) in s.iter().enumerate() {
+                let (xj, yj) = (x + d as i64 % 3 - 1, y + d as i64 / 3 - 1);
+                if xj < 0 || yj < 0 || xj >= nx || yj >= ny {
+                    continue;
+                }
+                let cj = self.grid[(yj * nx + xj) as usize];
+                if cj != u32::MAX {
+                    self.col.push(cj as usize);
+                    self.val.push(v);
+                }
+            }
+            self.row_ptr.push(self.col.len());
+        }
+        self.rc.resize(nc, 0.0);
+        let symbolic = SymbolicSparseColMatRef::new_checked(nc, nc, &self.row_ptr, None, &self.col);
+        self.llt = SparseColMatRef::new(symbolic, &self.val)
+            .sp_cholesky(Side::Lower)
+            .ok();
+        self.llt.is_some()
+    }
+
+    /// z += P A_c^{-1} P^T r.
+    pub fn add(&mut self, r: &[f64], z: &mut [f64]) {
+        let Some(llt) = &self.llt else { return };
+        self.rc.iter_mut().for_each(|v| *v = 0.0);
+        for (&a, &ri) in self.agg.iter().zip(r) {
+            self.rc[a as usize] += ri;
+        }
+        llt.solve_in_place(faer::ColMut::from_slice_mut(&mut self.rc));
+        for (&a, zi) in self.agg.iter().zip(z.iter_mut()) {
+            *zi += self.rc[a as usize];
+        }
+    }
+}
