@@ -158,9 +158,9 @@ pub struct Solver<K: Kernel, G: GradientForm, D: Domain> {
     /// Wall and CPU seconds per phase of the step, accumulated over the run.
     pub times: PhaseTimes,
     cells: CellList,
-    /// Neighbours at the predicted positions r* (radius re_max).
+    /// Neighbours at the predicted positions r* (radius re_max) once a step
+    /// is done; during a step first those at r^k (fluid rows only).
     pub nbr: NeighborList,
-    nbr_old: NeighborList,
     acc: Vec<Vec2>,
     /// S1 scratch: n^k and div u*.
     n_old: Vec<Real>,
@@ -197,7 +197,6 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             times: PhaseTimes::default(),
             cells: CellList::default(),
             nbr: NeighborList::default(),
-            nbr_old: NeighborList::default(),
             acc: vec![[0.0; 2]; n],
             n_old: Vec::new(),
             div: Vec::new(),
@@ -261,13 +260,15 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let fluid = |kind: &[Kind], i: usize| kind[i] == Kind::Fluid;
 
         // 1. Neighbours at r^k, needed by the viscous term, the collision
-        // model and (for all pressure particles) the S1 source's n^k.
+        // model and (for all pressure particles) the S1 source's n^k. They
+        // go into `nbr`, which step 4 rebuilds at r*: one list's memory
+        // instead of two (peak memory per particle, issue 8).
         let viscous = prm.viscosity > 0.0;
         let s1 = prm.source == SourceKind::DivergenceDensity;
         if viscous || prm.collision.enabled || s1 {
             self.cells.build(&p.pos, re_max);
             let kind = &p.kind;
-            self.nbr_old.build(&self.cells, &p.pos, re_max, |i| {
+            self.nbr.build(&self.cells, &p.pos, re_max, |i| {
                 if s1 {
                     kind[i].has_pressure()
                 } else {
@@ -280,7 +281,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             let geo = Geometry {
                 pos: &p.pos,
                 kind: &p.kind,
-                nbr: &self.nbr_old,
+                nbr: &self.nbr,
             };
             let kind = &p.kind;
             self.n_old.resize(p.len(), 0.0);
@@ -297,7 +298,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             let geo = Geometry {
                 pos: &p.pos,
                 kind: &p.kind,
-                nbr: &self.nbr_old,
+                nbr: &self.nbr,
             };
             let kind = &p.kind;
             operators::laplacian_vec::<K>(
@@ -333,7 +334,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         self.times.lap(Phase::Predictor, &mut lap);
         // 3. Collision on (r*, u*).
         let collisions = if prm.collision.enabled {
-            collide(p, &self.nbr_old, &prm.collision, prm.l0, dt)
+            collide(p, &self.nbr, &prm.collision, prm.l0, dt)
         } else {
             0
         };

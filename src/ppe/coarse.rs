@@ -21,7 +21,7 @@
 use super::Csr;
 use crate::math::Vec2;
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::Llt;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::Side;
 
@@ -41,6 +41,11 @@ pub struct Coarse {
     col: Vec<usize>,
     val: Vec<f64>,
     llt: Option<Llt<usize, f64>>,
+    /// The symbolic factorisation and the pattern it was made for: reused
+    /// while the aggregates' pattern stays the same (most steps).
+    symbolic: Option<SymbolicLlt<usize>>,
+    sym_row_ptr: Vec<usize>,
+    sym_col: Vec<usize>,
     /// Coarse vector (restricted residual, then coarse correction).
     rc: Vec<f64>,
 }
@@ -156,10 +161,16 @@ impl Coarse {
             self.row_ptr.push(self.col.len());
         }
         self.rc.resize(nc, 0.0);
-        let symbolic = SymbolicSparseColMatRef::new_checked(nc, nc, &self.row_ptr, None, &self.col);
-        self.llt = SparseColMatRef::new(symbolic, &self.val)
-            .sp_cholesky(Side::Lower)
-            .ok();
+        let pattern = SymbolicSparseColMatRef::new_checked(nc, nc, &self.row_ptr, None, &self.col);
+        if self.symbolic.is_none() || self.sym_row_ptr != self.row_ptr || self.sym_col != self.col {
+            self.symbolic = SymbolicLlt::try_new(pattern, Side::Lower).ok();
+            self.sym_row_ptr.clone_from(&self.row_ptr);
+            self.sym_col.clone_from(&self.col);
+        }
+        self.llt = self.symbolic.as_ref().and_then(|sym| {
+            let mat = SparseColMatRef::new(pattern, &self.val);
+            Llt::try_new_with_symbolic(sym.clone(), mat, Side::Lower).ok()
+        });
         self.llt.is_some()
     }
 

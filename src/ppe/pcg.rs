@@ -29,19 +29,22 @@ pub struct Workspace {
     pub(super) coarse: super::coarse::Coarse,
 }
 
-/// Incomplete Cholesky factor L (lower triangle, same pattern as A's lower
-/// triangle), stored by rows with the diagonal last in each row.
+/// Incomplete Cholesky factor L of A, IC(0): L has A's lower pattern.
+///
+/// Stored on A's own pattern, without index arrays of its own: for the
+/// entries k of A's row i, `val[k]` holds L_ij where j = A.col[k] < i, L_ii
+/// on the diagonal and L_ji (the entry (i, j) of L^T) where j > i. Both
+/// triangular sweeps then gather along A's rows, and the factor costs one
+/// f64 per entry of A instead of index and value arrays for L and for L^T
+/// (peak memory per particle, issue 8).
 #[derive(Debug, Default)]
 pub struct Ic0 {
-    row_ptr: Vec<usize>,
-    col: Vec<u32>,
+    /// Position of the diagonal in each row of A.
+    diag: Vec<u32>,
+    /// The factor, one value per entry of A, then a trailing 0.0.
     val: Vec<f64>,
-    /// L^T by rows (L by columns), diagonal first in each row, so that the
-    /// backward sweep gathers like the forward one instead of scattering.
-    t_ptr: Vec<usize>,
-    t_col: Vec<u32>,
-    t_val: Vec<f64>,
-    /// Scratch of `factor`: where each column sits in the row being factored.
+    /// Scratch of `factor`: where each column sits in the row being
+    /// factored, then the cursor of the transpose.
     slot: Vec<u32>,
 }
 
@@ -49,101 +52,98 @@ impl Ic0 {
     /// Factorises A ~ L L^T on A's lower pattern. A pivot that would be
     /// non-positive is replaced by A's own diagonal (a standard safeguard; the
     /// PPE matrix is an M-matrix, where IC(0) exists, so it should not trigger).
+    /// A must have a symmetric pattern, sorted rows and every diagonal entry
+    /// (the PPE assembly guarantees all three; tests/ppe.rs checks them).
     pub fn factor(&mut self, a: &Csr) {
         let n = a.n;
-        self.row_ptr.clear();
-        self.col.clear();
+        let nnz = a.nnz();
+        assert!(
+            nnz < u32::MAX as usize,
+            "IC(0): more than 2^32 matrix entries"
+        );
+        self.diag.clear();
+        self.diag.extend((0..n).map(|i| {
+            let (ra, rb) = (a.row_ptr[i], a.row_ptr[i + 1]);
+            let k = ra + a.col[ra..rb].partition_point(|&c| (c as usize) < i);
+            assert!(
+                k < rb && a.col[k] as usize == i,
+                "IC(0): row {i} has no diagonal"
+            );
+            k as u32
+        }));
         self.val.clear();
-        self.row_ptr.push(0);
-        for i in 0..n {
-            for k in a.row_ptr[i]..a.row_ptr[i + 1] {
-                if a.col[k] as usize <= i {
-                    self.col.push(a.col[k]);
-                    self.val.push(a.val[k]);
-                }
-            }
-            self.row_ptr.push(self.col.len());
-        }
-        // Position of each column in the current row i; absent columns
-        // point at a trailing 0.0, so the dot of rows i and k is one
-        // branch-free lookup per entry of row k.
-        let zero = self.val.len();
+        self.val.extend_from_slice(&a.val);
+        // Absent columns point at the trailing 0.0, so the dot of rows i
+        // and k is one branch-free lookup per entry of row k.
+        let zero = nnz;
         self.val.push(0.0);
         self.slot.clear();
         self.slot.resize(n, zero as u32);
         for i in 0..n {
-            let (ra, rb) = (self.row_ptr[i], self.row_ptr[i + 1]);
-            for kk in ra..rb {
-                self.slot[self.col[kk] as usize] = kk as u32;
+            let (ra, rd) = (a.row_ptr[i], self.diag[i] as usize);
+            for kk in ra..=rd {
+                self.slot[a.col[kk] as usize] = kk as u32;
             }
-            for kk in ra..rb - 1 {
-                let k = self.col[kk] as usize;
-                let (ka, kb) = (self.row_ptr[k], self.row_ptr[k + 1]);
+            for kk in ra..rd {
+                let k = a.col[kk] as usize;
+                let (ka, kd) = (a.row_ptr[k], self.diag[k] as usize);
                 // Sparse dot of rows i and k of L over columns < k, in
                 // increasing column order.
                 let mut s = 0.0;
-                for q in ka..kb - 1 {
-                    let m = self.slot[self.col[q] as usize] as usize;
+                for q in ka..kd {
+                    let m = self.slot[a.col[q] as usize] as usize;
                     s += self.val[m] * self.val[q];
                 }
-                self.val[kk] = (self.val[kk] - s) / self.val[kb - 1];
+                self.val[kk] = (self.val[kk] - s) / self.val[kd];
             }
             let mut s = 0.0;
-            for q in ra..rb - 1 {
+            for q in ra..rd {
                 s += self.val[q] * self.val[q];
             }
-            let d = self.val[rb - 1] - s;
-            self.val[rb - 1] = if d > 0.0 { d.sqrt() } else { a.diag(i).sqrt() };
-            for kk in ra..rb {
-                self.slot[self.col[kk] as usize] = zero as u32;
+            let d = self.val[rd] - s;
+            self.val[rd] = if d > 0.0 { d.sqrt() } else { a.val[rd].sqrt() };
+            for kk in ra..=rd {
+                self.slot[a.col[kk] as usize] = zero as u32;
             }
         }
-        self.val.pop();
-        self.transpose();
-    }
-
-    /// Fills `t_*` with L^T (a counting sort of L's entries by column; rows
-    /// of L^T come out in increasing column order, the diagonal first).
-    fn transpose(&mut self) {
-        let n = self.row_ptr.len() - 1;
-        self.t_ptr.clear();
-        self.t_ptr.resize(n + 1, 0);
-        for &c in &self.col {
-            self.t_ptr[c as usize + 1] += 1;
+        // L^T into the upper entries: row c's entries right of the diagonal
+        // are the rows i > c that have c in their lower part, in increasing
+        // i (symmetric pattern), so one cursor per row places them.
+        for c in 0..n {
+            self.slot[c] = self.diag[c] + 1;
         }
         for i in 0..n {
-            self.t_ptr[i + 1] += self.t_ptr[i];
-        }
-        self.t_col.resize(self.col.len(), 0);
-        self.t_val.resize(self.col.len(), 0.0);
-        // `slot` serves as the cursor (`factor` resets it before use).
-        for i in 0..n {
-            self.slot[i] = self.t_ptr[i] as u32;
-        }
-        for i in 0..n {
-            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
-                let c = self.col[k] as usize;
-                let dst = self.slot[c] as usize;
-                self.t_col[dst] = i as u32;
-                self.t_val[dst] = self.val[k];
+            for kk in a.row_ptr[i]..self.diag[i] as usize {
+                let c = a.col[kk] as usize;
+                let pos = self.slot[c] as usize;
+                debug_assert_eq!(a.col[pos] as usize, i, "IC(0): asymmetric pattern");
+                self.val[pos] = self.val[kk];
                 self.slot[c] += 1;
             }
         }
     }
 
-    /// z = (L L^T)^{-1} r: forward then backward substitution.
-    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+    /// z = (L L^T)^{-1} r: forward then backward substitution, both gathering
+    /// along the rows of A (the matrix this was factored from).
+    pub fn apply(&self, a: &Csr, r: &[f64], z: &mut [f64]) {
         let n = r.len();
         for i in 0..n {
-            let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-            let s = row_dot(&self.val[a..b - 1], &self.col[a..b - 1], z);
-            z[i] = (r[i] - s) / self.val[b - 1];
+            let (ra, rd) = (a.row_ptr[i], self.diag[i] as usize);
+            let s = row_dot(&self.val[ra..rd], &a.col[ra..rd], z);
+            z[i] = (r[i] - s) / self.val[rd];
         }
         for i in (0..n).rev() {
-            let (a, b) = (self.t_ptr[i], self.t_ptr[i + 1]);
-            let s = row_dot(&self.t_val[a + 1..b], &self.t_col[a + 1..b], z);
-            z[i] = (z[i] - s) / self.t_val[a];
+            let (rd, rb) = (self.diag[i] as usize, a.row_ptr[i + 1]);
+            let s = row_dot(&self.val[rd + 1..rb], &a.col[rd + 1..rb], z);
+            z[i] = (z[i] - s) / self.val[rd];
         }
+    }
+
+    /// L_ij for j <= i as (j, value) pairs of row i (for tests).
+    pub fn lower_row(&self, a: &Csr, i: usize) -> Vec<(usize, f64)> {
+        (a.row_ptr[i]..=self.diag[i] as usize)
+            .map(|k| (a.col[k] as usize, self.val[k]))
+            .collect()
     }
 }
 
@@ -197,7 +197,7 @@ pub fn solve(
             converged: true,
         };
     }
-    apply(precond, w);
+    apply(precond, a, w);
     w.p.copy_from_slice(&w.z);
     let mut rz = par::dot(&w.r, &w.z, &mut w.partials);
     while it < max_iter {
@@ -214,7 +214,7 @@ pub fn solve(
         if rnorm <= tol * bnorm {
             break;
         }
-        apply(precond, w);
+        apply(precond, a, w);
         let rz_new = par::dot(&w.r, &w.z, &mut w.partials);
         let beta = rz_new / rz;
         rz = rz_new;
@@ -228,16 +228,16 @@ pub fn solve(
     }
 }
 
-fn apply(precond: Precond, w: &mut Workspace) {
+fn apply(precond: Precond, a: &Csr, w: &mut Workspace) {
     match precond {
         Precond::Jacobi => {
             w.z.iter_mut()
                 .zip(w.r.iter().zip(&w.inv_diag))
                 .for_each(|(z, (r, d))| *z = r * d)
         }
-        Precond::Ic0 => w.ic.apply(&w.r, &mut w.z),
+        Precond::Ic0 => w.ic.apply(a, &w.r, &mut w.z),
         Precond::Ic0Coarse => {
-            w.ic.apply(&w.r, &mut w.z);
+            w.ic.apply(a, &w.r, &mut w.z);
             w.coarse.add(&w.r, &mut w.z);
         }
     }
@@ -338,13 +338,16 @@ mod tests {
             ic.factor(&a);
             let l = reference(&a);
             for (i, row) in l.iter().enumerate() {
-                let (ra, rb) = (ic.row_ptr[i], ic.row_ptr[i + 1]);
-                let got: Vec<(usize, f64)> =
-                    (ra..rb).map(|k| (ic.col[k] as usize, ic.val[k])).collect();
+                let got = ic.lower_row(&a, i);
                 let want: Vec<(usize, f64)> = row.iter().map(|(&c, &v)| (c, v)).collect();
                 assert_eq!(got, want, "row {i}, seed {seed}");
+                // The upper entries of row i hold column i of L.
+                for k in ic.diag[i] as usize + 1..a.row_ptr[i + 1] {
+                    let j = a.col[k] as usize;
+                    assert_eq!(ic.val[k], l[j][&i], "L^T({i},{j}), seed {seed}");
+                }
             }
-            assert_eq!(ic.val.len(), ic.col.len());
+            assert_eq!(ic.val.len(), a.nnz() + 1);
         }
     }
 
@@ -361,7 +364,7 @@ mod tests {
             .map(|_| rng.next_u64() as f64 / u64::MAX as f64 - 0.5)
             .collect();
         let mut z = vec![0.0; a.n];
-        ic.apply(&r, &mut z);
+        ic.apply(&a, &r, &mut z);
         // y = L^T z, then L y.
         let mut y = vec![0.0; a.n];
         for (i, row) in l.iter().enumerate() {
