@@ -66,20 +66,20 @@ impl Csr {
 /// The order of the additions is fixed by the row alone, so results do not
 /// depend on the thread count.
 #[inline(always)]
-pub(crate) fn row_dot(val: &[f64], col: &[u32], x: &[f64]) -> f64 {
+pub(crate) fn row_dot<T: Copy + Into<f64>>(val: &[T], col: &[u32], x: &[f64]) -> f64 {
     let m = val.len().min(col.len());
     let (val, col) = (&val[..m], &col[..m]);
     let mut s = [0.0; 4];
     let (mut vc, mut cc) = (val.chunks_exact(4), col.chunks_exact(4));
     for (v, c) in (&mut vc).zip(&mut cc) {
-        s[0] += v[0] * x[c[0] as usize];
-        s[1] += v[1] * x[c[1] as usize];
-        s[2] += v[2] * x[c[2] as usize];
-        s[3] += v[3] * x[c[3] as usize];
+        s[0] += v[0].into() * x[c[0] as usize];
+        s[1] += v[1].into() * x[c[1] as usize];
+        s[2] += v[2].into() * x[c[2] as usize];
+        s[3] += v[3].into() * x[c[3] as usize];
     }
     let mut t = (s[0] + s[1]) + (s[2] + s[3]);
     for (v, c) in vc.remainder().iter().zip(cc.remainder()) {
-        t += v * x[*c as usize];
+        t += (*v).into() * x[*c as usize];
     }
     t
 }

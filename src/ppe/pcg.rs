@@ -35,14 +35,20 @@ pub struct Workspace {
 /// entries k of A's row i, `val[k]` holds L_ij where j = A.col[k] < i, L_ii
 /// on the diagonal and L_ji (the entry (i, j) of L^T) where j > i. Both
 /// triangular sweeps then gather along A's rows, and the factor costs one
-/// f64 per entry of A instead of index and value arrays for L and for L^T
+/// f32 per entry of A instead of index and value arrays for L and for L^T
 /// (peak memory per particle, issue 8).
+///
+/// The values are computed in f64 and stored in f32: a preconditioner only
+/// has to be a fixed symmetric positive definite M, and L L^T of the
+/// rounded L is one (positive diagonal). The CG iteration itself, its
+/// residual and the tolerance test stay in f64, so the solution's accuracy
+/// does not change; the sweeps stream a third fewer bytes.
 #[derive(Debug, Default)]
 pub struct Ic0 {
     /// Position of the diagonal in each row of A.
     diag: Vec<u32>,
     /// The factor, one value per entry of A, then a trailing 0.0.
-    val: Vec<f64>,
+    val: Vec<f32>,
     /// Scratch of `factor`: where each column sits in the row being
     /// factored, then the cursor of the transpose.
     slot: Vec<u32>,
@@ -71,12 +77,13 @@ impl Ic0 {
             );
             k as u32
         }));
+        // Every entry left of and on the diagonal is written (from A's
+        // value) before it is read; the upper ones are filled at the end.
         self.val.clear();
-        self.val.extend_from_slice(&a.val);
+        self.val.resize(nnz + 1, 0.0);
         // Absent columns point at the trailing 0.0, so the dot of rows i
         // and k is one branch-free lookup per entry of row k.
         let zero = nnz;
-        self.val.push(0.0);
         self.slot.clear();
         self.slot.resize(n, zero as u32);
         for i in 0..n {
@@ -89,19 +96,19 @@ impl Ic0 {
                 let (ka, kd) = (a.row_ptr[k], self.diag[k] as usize);
                 // Sparse dot of rows i and k of L over columns < k, in
                 // increasing column order.
-                let mut s = 0.0;
+                let mut s = 0.0f64;
                 for q in ka..kd {
                     let m = self.slot[a.col[q] as usize] as usize;
-                    s += self.val[m] * self.val[q];
+                    s += self.val[m] as f64 * self.val[q] as f64;
                 }
-                self.val[kk] = (self.val[kk] - s) / self.val[kd];
+                self.val[kk] = ((a.val[kk] - s) / self.val[kd] as f64) as f32;
             }
-            let mut s = 0.0;
+            let mut s = 0.0f64;
             for q in ra..rd {
-                s += self.val[q] * self.val[q];
+                s += self.val[q] as f64 * self.val[q] as f64;
             }
-            let d = self.val[rd] - s;
-            self.val[rd] = if d > 0.0 { d.sqrt() } else { a.val[rd].sqrt() };
+            let d = a.val[rd] - s;
+            self.val[rd] = if d > 0.0 { d.sqrt() } else { a.val[rd].sqrt() } as f32;
             for kk in ra..=rd {
                 self.slot[a.col[kk] as usize] = zero as u32;
             }
@@ -130,19 +137,19 @@ impl Ic0 {
         for i in 0..n {
             let (ra, rd) = (a.row_ptr[i], self.diag[i] as usize);
             let s = row_dot(&self.val[ra..rd], &a.col[ra..rd], z);
-            z[i] = (r[i] - s) / self.val[rd];
+            z[i] = (r[i] - s) / self.val[rd] as f64;
         }
         for i in (0..n).rev() {
             let (rd, rb) = (self.diag[i] as usize, a.row_ptr[i + 1]);
             let s = row_dot(&self.val[rd + 1..rb], &a.col[rd + 1..rb], z);
-            z[i] = (z[i] - s) / self.val[rd];
+            z[i] = (z[i] - s) / self.val[rd] as f64;
         }
     }
 
     /// L_ij for j <= i as (j, value) pairs of row i (for tests).
     pub fn lower_row(&self, a: &Csr, i: usize) -> Vec<(usize, f64)> {
         (a.row_ptr[i]..=self.diag[i] as usize)
-            .map(|k| (a.col[k] as usize, self.val[k]))
+            .map(|k| (a.col[k] as usize, self.val[k] as f64))
             .collect()
     }
 }
@@ -338,13 +345,32 @@ mod tests {
             ic.factor(&a);
             let l = reference(&a);
             for (i, row) in l.iter().enumerate() {
+                // Stored in f32 from f64 arithmetic: the textbook values
+                // to f32 rounding (6e-8 relative) plus the rounding the
+                // stored entries pass on to later ones, well below 1e-6.
                 let got = ic.lower_row(&a, i);
                 let want: Vec<(usize, f64)> = row.iter().map(|(&c, &v)| (c, v)).collect();
-                assert_eq!(got, want, "row {i}, seed {seed}");
+                assert_eq!(got.len(), want.len(), "row {i}, seed {seed}");
+                for (g, w) in got.iter().zip(&want) {
+                    assert_eq!(g.0, w.0, "row {i}, seed {seed}");
+                    assert!(
+                        (g.1 - w.1).abs() <= 1e-6 * w.1.abs(),
+                        "L({i},{}): {} vs {}",
+                        g.0,
+                        g.1,
+                        w.1
+                    );
+                }
                 // The upper entries of row i hold column i of L.
                 for k in ic.diag[i] as usize + 1..a.row_ptr[i + 1] {
                     let j = a.col[k] as usize;
-                    assert_eq!(ic.val[k], l[j][&i], "L^T({i},{j}), seed {seed}");
+                    let lower = ic
+                        .lower_row(&a, j)
+                        .into_iter()
+                        .find(|e| e.0 == i)
+                        .unwrap()
+                        .1;
+                    assert_eq!(ic.val[k] as f64, lower, "L^T({i},{j}), seed {seed}");
                 }
             }
             assert_eq!(ic.val.len(), a.nnz() + 1);
@@ -358,7 +384,8 @@ mod tests {
         let a = matrix(11, 8, 4);
         let mut ic = Ic0::default();
         ic.factor(&a);
-        let l = reference(&a);
+        // The stored (f32) factor, which is what apply inverts.
+        let l: Vec<Vec<(usize, f64)>> = (0..a.n).map(|i| ic.lower_row(&a, i)).collect();
         let mut rng = SplitMix64(9);
         let r: Vec<f64> = (0..a.n)
             .map(|_| rng.next_u64() as f64 / u64::MAX as f64 - 0.5)
@@ -368,12 +395,12 @@ mod tests {
         // y = L^T z, then L y.
         let mut y = vec![0.0; a.n];
         for (i, row) in l.iter().enumerate() {
-            for (&c, &v) in row {
+            for &(c, v) in row {
                 y[c] += v * z[i];
             }
         }
         for (i, row) in l.iter().enumerate() {
-            let back: f64 = row.iter().map(|(&c, &v)| v * y[c]).sum();
+            let back: f64 = row.iter().map(|&(c, v)| v * y[c]).sum();
             assert!((back - r[i]).abs() < 1e-12, "row {i}: {back} vs {}", r[i]);
         }
     }
