@@ -20,13 +20,15 @@
 
 use super::Csr;
 use crate::math::Vec2;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::Side;
+use faer::{Conj, Par, Side};
 
-/// Aggregates, coarse matrix and its factor.
-#[derive(Debug, Default)]
+/// Aggregates, coarse matrix and its factor (no allocation once the
+/// buffers have grown, except for a new symbolic factorisation when the
+/// pattern of A_c changes).
+#[derive(Default)]
 pub struct Coarse {
     /// Aggregate of each unknown (after [`Coarse::aggregate`]).
     agg: Vec<u32>,
@@ -40,14 +42,29 @@ pub struct Coarse {
     row_ptr: Vec<usize>,
     col: Vec<usize>,
     val: Vec<f64>,
-    llt: Option<Llt<usize, f64>>,
     /// The symbolic factorisation and the pattern it was made for: reused
     /// while the aggregates' pattern stays the same (most steps).
-    symbolic: Option<SymbolicLlt<usize>>,
+    symbolic: Option<SymbolicCholesky<usize>>,
     sym_row_ptr: Vec<usize>,
     sym_col: Vec<usize>,
+    /// The numeric factor, valid when `factored`, and faer's scratch. Both
+    /// sequential (`Par::Seq`): the coarse problem is small, and a fixed
+    /// order keeps results independent of the thread count.
+    numeric: Vec<f64>,
+    mem: Option<MemBuffer>,
+    factored: bool,
     /// Coarse vector (restricted residual, then coarse correction).
     rc: Vec<f64>,
+}
+
+impl std::fmt::Debug for Coarse {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Coarse")
+            .field("unknowns", &self.agg.len())
+            .field("aggregates", &self.cell.len())
+            .field("factored", &self.factored)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Coarse {
@@ -131,7 +148,7 @@ impl Coarse {
                 if dx >= 3 || dy >= 3 {
                     // A coupling beyond the adjacent cells: the aggregation
                     // does not fit this matrix; solve with IC(0) alone.
-                    self.llt = None;
+                    self.factored = false;
                     return false;
                 }
                 self.stencil[ci][dy * 3 + dx] += a.val[k];
@@ -163,25 +180,59 @@ impl Coarse {
         self.rc.resize(nc, 0.0);
         let pattern = SymbolicSparseColMatRef::new_checked(nc, nc, &self.row_ptr, None, &self.col);
         if self.symbolic.is_none() || self.sym_row_ptr != self.row_ptr || self.sym_col != self.col {
-            self.symbolic = SymbolicLlt::try_new(pattern, Side::Lower).ok();
+            self.symbolic = factorize_symbolic_cholesky(
+                pattern,
+                Side::Lower,
+                Default::default(),
+                Default::default(),
+            )
+            .ok();
+            self.mem = self.symbolic.as_ref().and_then(|sym| {
+                let req = sym
+                    .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+                    .or(sym.solve_in_place_scratch::<f64>(1, Par::Seq));
+                MemBuffer::try_new(req).ok()
+            });
             self.sym_row_ptr.clone_from(&self.row_ptr);
             self.sym_col.clone_from(&self.col);
         }
-        self.llt = self.symbolic.as_ref().and_then(|sym| {
+        self.factored = false;
+        if let (Some(sym), Some(mem)) = (&self.symbolic, &mut self.mem) {
+            self.numeric.resize(sym.len_val(), 0.0);
             let mat = SparseColMatRef::new(pattern, &self.val);
-            Llt::try_new_with_symbolic(sym.clone(), mat, Side::Lower).ok()
-        });
-        self.llt.is_some()
+            self.factored = sym
+                .factorize_numeric_llt::<f64>(
+                    &mut self.numeric,
+                    mat,
+                    Side::Lower,
+                    Default::default(),
+                    Par::Seq,
+                    MemStack::new(mem),
+                    Default::default(),
+                )
+                .is_ok();
+        }
+        self.factored
     }
 
     /// z += P A_c^{-1} P^T r.
     pub fn add(&mut self, r: &[f64], z: &mut [f64]) {
-        let Some(llt) = &self.llt else { return };
+        let (Some(sym), Some(mem)) = (&self.symbolic, &mut self.mem) else {
+            return;
+        };
+        if !self.factored {
+            return;
+        }
         self.rc.iter_mut().for_each(|v| *v = 0.0);
         for (&a, &ri) in self.agg.iter().zip(r) {
             self.rc[a as usize] += ri;
         }
-        llt.solve_in_place(faer::ColMut::from_slice_mut(&mut self.rc));
+        LltRef::new(sym, &self.numeric).solve_in_place_with_conj(
+            Conj::No,
+            faer::ColMut::from_slice_mut(&mut self.rc).as_mat_mut(),
+            Par::Seq,
+            MemStack::new(mem),
+        );
         for (&a, zi) in self.agg.iter().zip(z.iter_mut()) {
             *zi += self.rc[a as usize];
         }
