@@ -117,7 +117,7 @@ impl CellList {
     /// without branches (a comparison added as 0 or 1), which the compiler
     /// can vectorise; particle i itself is counted and then taken off.
     #[inline]
-    pub fn count_within(&self, pos: &[Vec2], i: usize, radius: Real) -> usize {
+    fn count_within(&self, pos: &[Vec2], i: usize, radius: Real) -> usize {
         debug_assert!(radius <= self.cell * (1.0 + 1e-12));
         let p = pos[i];
         let r2 = radius * radius;
@@ -139,7 +139,7 @@ impl CellList {
     /// last entry, so the cursor is clamped and the last neighbour kept
     /// aside and put back at the end.
     #[inline]
-    pub fn fill_within(&self, pos: &[Vec2], i: usize, radius: Real, row: &mut [u32]) -> usize {
+    fn fill_within(&self, pos: &[Vec2], i: usize, radius: Real, row: &mut [u32]) -> usize {
         let len = row.len();
         if len == 0 {
             return 0;

@@ -394,13 +394,11 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         for (x, &i) in self.x.iter_mut().zip(&self.asm.particle_of) {
             *x = p.pressure[i as usize];
         }
-        if prm.solver == SolverKind::IccgTwoLevel {
-            let pos = &p.pos;
-            self.linear.aggregate(
-                self.asm.particle_of.iter().map(|&i| pos[i as usize]),
-                prm.coarse_cell_size(),
-            );
-        }
+        let pos = &p.pos;
+        self.linear.aggregate(
+            self.asm.particle_of.iter().map(|&i| pos[i as usize]),
+            prm.coarse_cell_size(),
+        );
         let stats = self
             .linear
             .solve(&self.asm.matrix, &self.asm.rhs, &mut self.x);

@@ -68,15 +68,6 @@ impl std::fmt::Debug for Coarse {
 }
 
 impl Coarse {
-    /// Number of aggregates.
-    pub fn len(&self) -> usize {
-        self.cell.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.cell.is_empty()
-    }
-
     /// Assigns each unknown (at `pos[u]`) to the square cell of side `h`
     /// that holds it; aggregates are numbered in cell order (row by row).
     pub fn aggregate(&mut self, pos: impl ExactSizeIterator<Item = Vec2> + Clone, h: f64) {

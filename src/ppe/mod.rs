@@ -132,46 +132,29 @@ impl LinearSolver {
         let cap = self
             .max_iterations
             .unwrap_or_else(|| 2000usize.max((10.0 * (a.n as f64).sqrt()) as usize));
-        match self.kind {
-            SolverKind::Iccg => pcg::solve(
-                a,
-                b,
-                x,
-                pcg::Precond::Ic0,
-                self.tolerance,
-                cap,
-                &mut self.work,
-            ),
-            SolverKind::IccgTwoLevel => pcg::solve(
-                a,
-                b,
-                x,
-                pcg::Precond::Ic0Coarse,
-                self.tolerance,
-                cap,
-                &mut self.work,
-            ),
-            SolverKind::JacobiCg => pcg::solve(
-                a,
-                b,
-                x,
-                pcg::Precond::Jacobi,
-                self.tolerance,
-                cap,
-                &mut self.work,
-            ),
-            SolverKind::Direct => match direct::solve(a, b, x) {
-                Ok(()) => SolveStats {
-                    iterations: 1,
-                    relative_residual: 0.0,
-                    converged: true,
-                },
-                Err(_) => SolveStats {
-                    iterations: 1,
-                    relative_residual: f64::INFINITY,
-                    converged: false,
-                },
-            },
-        }
+        let precond = match self.kind {
+            SolverKind::Iccg => pcg::Precond::Ic0,
+            SolverKind::IccgTwoLevel => pcg::Precond::Ic0Coarse,
+            SolverKind::JacobiCg => pcg::Precond::Jacobi,
+            SolverKind::Direct => return direct_stats(direct::solve(a, b, x)),
+        };
+        pcg::solve(a, b, x, precond, self.tolerance, cap, &mut self.work)
+    }
+}
+
+/// The direct solver's outcome as solve statistics (one "iteration"; the
+/// residual is not measured).
+fn direct_stats(r: Result<(), DirectError>) -> SolveStats {
+    match r {
+        Ok(()) => SolveStats {
+            iterations: 1,
+            relative_residual: 0.0,
+            converged: true,
+        },
+        Err(_) => SolveStats {
+            iterations: 1,
+            relative_residual: f64::INFINITY,
+            converged: false,
+        },
     }
 }

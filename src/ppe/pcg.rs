@@ -146,8 +146,9 @@ impl Ic0 {
         }
     }
 
-    /// L_ij for j <= i as (j, value) pairs of row i (for tests).
-    pub fn lower_row(&self, a: &Csr, i: usize) -> Vec<(usize, f64)> {
+    /// L_ij for j <= i as (j, value) pairs of row i.
+    #[cfg(test)]
+    fn lower_row(&self, a: &Csr, i: usize) -> Vec<(usize, f64)> {
         (a.row_ptr[i]..=self.diag[i] as usize)
             .map(|k| (a.col[k] as usize, self.val[k] as f64))
             .collect()
