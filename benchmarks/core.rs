@@ -41,6 +41,7 @@ fn ppe_solve(c: &mut Criterion) {
             SolverKind::JacobiCg,
             SolverKind::Iccg,
             SolverKind::IccgTwoLevel,
+            SolverKind::JacobiTwoLevel,
             SolverKind::Direct,
         ] {
             let mut solver = LinearSolver::new(kind, 1e-8, None);

@@ -77,6 +77,9 @@ pub enum SolverKind {
     /// IC(0) plus a coarse-grid correction on aggregates of particles
     /// (src/ppe/coarse.rs): iterations that grow much slower with N.
     IccgTwoLevel,
+    /// Jacobi plus the same coarse-grid correction
+    /// (src/ppe/jacobi_two_level.rs): no factorisation, every pass parallel.
+    JacobiTwoLevel,
     /// Conjugate gradients with a Jacobi (diagonal) preconditioner.
     JacobiCg,
     /// faer's supernodal sparse Cholesky factorisation.
@@ -183,7 +186,7 @@ pub struct Variant {
     pub solver: SolverKind,
     /// Relative residual tolerance ||r|| <= tolerance ||b|| of the iterative solvers.
     pub tolerance: f64,
-    /// iccg_two_level: side of the aggregation cells of the coarse-grid
+    /// jacobi_two_level, iccg_two_level: side of the aggregation cells of the coarse-grid
     /// correction, in units of l0 (raised to re_max where smaller).
     pub coarse_cell: f64,
     /// Iteration cap; when absent, max(2000, 10 sqrt(N_u)) (MPS_METHOD.md §2.4).
@@ -248,8 +251,10 @@ impl Default for Variant {
             dummy_pressure: DummyPressure::Hydrostatic,
             // Measured (README, "Performance"): the coarse-grid correction
             // keeps the PCG iterations nearly flat in N where IC(0) alone
-            // grows like sqrt(N), and costs nothing at small N.
-            solver: SolverKind::IccgTwoLevel,
+            // grows like sqrt(N); with it, Jacobi needs a third more
+            // iterations than IC(0) but no factorisation and no sequential
+            // sweeps: 1.2-1.4x the speed of `iccg_two_level`, 10^3..10^6.
+            solver: SolverKind::JacobiTwoLevel,
             // Measured (reports/performance/tolerance.md): from 1e-10 to
             // 1e-6 the tank pressure error and the dam-break front error do
             // not move beyond their run-to-run spread, while IC(0)-PCG

@@ -64,7 +64,7 @@ pub struct Params {
     pub solver: SolverKind,
     pub tolerance: Real,
     pub max_iterations: Option<usize>,
-    /// iccg_two_level: aggregation cell side in units of l0.
+    /// Two-level solvers: aggregation cell side in units of l0.
     pub coarse_cells: Real,
     /// t_ramp: gravity grows linearly from 0 to g over [0, t_ramp] (§3.7).
     pub t_ramp: Real,
@@ -85,7 +85,7 @@ pub struct Params {
 }
 
 impl Params {
-    /// Side of the aggregation cells of `iccg_two_level` (m): `coarse_cell`
+    /// Side of the aggregation cells of the two-level solvers (m): `coarse_cell`
     /// l0, at least the coupling radius re_max so that A_c keeps a 3x3
     /// stencil (src/ppe/coarse.rs).
     pub fn coarse_cell_size(&self) -> Real {

@@ -78,32 +78,68 @@ fn warm_start_from_the_solution_needs_no_iterations() {
 #[test]
 fn two_level_agrees_with_direct() {
     // H/l0 = 40 (about 1 600 unknowns), a smooth solution P = 1 - y/H
-    // (the kind of error the coarse correction is for), from zero.
+    // (the kind of error the coarse correction is for), from zero and
+    // from a warm start with a rough error.
     let (asm, at, l0) = example_ppe_at(40.0);
     let a = &asm.matrix;
     let h = 40.0 * l0;
     let want: Vec<f64> = at.iter().map(|p| 1.0 - p[1] / h).collect();
     let mut b = vec![0.0; a.n];
     a.spmv(&want, &mut b);
-    let mut x = vec![0.0; a.n];
-    for cell in [3.1, 4.0, 8.0] {
-        let mut s = LinearSolver::new(SolverKind::IccgTwoLevel, 1e-10, None);
-        s.aggregate(at.iter().copied(), cell * l0);
-        x.iter_mut().for_each(|v| *v = 0.0);
-        let st = s.solve(a, &b, &mut x);
-        assert!(st.converged, "cell {cell}: {st:?}");
-        // 1e-10 on the residual of a well-conditioned system (see
-        // pcg_agrees_with_direct): 1e-6 of max |P| = 1.
-        let err = x
-            .iter()
+    let max_err = |x: &[f64]| {
+        x.iter()
             .zip(&want)
             .map(|(u, v)| (u - v).abs())
-            .fold(0.0, f64::max);
-        assert!(err < 1e-6, "cell {cell}: max error {err:e}");
+            .fold(0.0, f64::max)
+    };
+    for kind in [SolverKind::IccgTwoLevel, SolverKind::JacobiTwoLevel] {
+        let mut x = vec![0.0; a.n];
+        // Cells of 1 l0 are smaller than the coupling radius (3.1 l0): A_c
+        // does not fit, and the point preconditioner works alone.
+        for cell in [1.0, 3.1, 4.0, 8.0] {
+            let mut s = LinearSolver::new(kind, 1e-10, None);
+            s.aggregate(at.iter().copied(), cell * l0);
+            for (start, x) in x.iter_mut().enumerate() {
+                *x = if start % 2 == 0 { 0.0 } else { 0.5 };
+            }
+            let st = s.solve(a, &b, &mut x);
+            assert!(st.converged, "{kind:?}, cell {cell}: {st:?}");
+            // 1e-10 on the residual of a well-conditioned system (see
+            // pcg_agrees_with_direct): 1e-6 of max |P| = 1.
+            let err = max_err(&x);
+            assert!(err < 1e-6, "{kind:?}, cell {cell}: max error {err:e}");
+            // Solving again from the solution costs no iteration.
+            assert_eq!(s.solve(a, &b, &mut x).iterations, 0, "{kind:?}");
+        }
+        // Without aggregates for this matrix, one aggregate: still a valid
+        // preconditioner.
+        x.iter_mut().for_each(|v| *v = 0.0);
+        let st = LinearSolver::new(kind, 1e-10, None).solve(a, &b, &mut x);
+        assert!(st.converged, "{kind:?}: {st:?}");
+        assert!(max_err(&x) < 1e-6, "{kind:?}: one aggregate");
     }
-    // Without aggregates for this matrix, one aggregate: still a valid
-    // preconditioner.
-    x.iter_mut().for_each(|v| *v = 0.0);
-    let st = LinearSolver::new(SolverKind::IccgTwoLevel, 1e-10, None).solve(a, &b, &mut x);
-    assert!(st.converged, "{st:?}");
+}
+
+#[test]
+fn jacobi_two_level_does_not_depend_on_the_thread_count() {
+    // Partial sums over chunks fixed by N alone, added in order: the same
+    // iterates, bit for bit, on one thread and on three. H/l0 = 80 (about
+    // 6 300 unknowns) makes more than one chunk.
+    let (asm, at, l0) = example_ppe_at(80.0);
+    let solve = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = LinearSolver::new(SolverKind::JacobiTwoLevel, 1e-8, None);
+            s.aggregate(at.iter().copied(), 4.0 * l0);
+            let mut x = vec![0.0; asm.matrix.n];
+            let st = s.solve(&asm.matrix, &asm.rhs, &mut x);
+            (st.iterations, x)
+        })
+    };
+    let (one, three) = (solve(1), solve(3));
+    assert!(one.0 > 1);
+    assert_eq!(one, three);
 }

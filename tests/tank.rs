@@ -63,7 +63,7 @@ fn every_solver_gives_the_same_physics() {
         &mut |_| {},
     )
     .unwrap();
-    for s in ["iccg", "iccg_two_level", "jacobi_cg"] {
+    for s in ["iccg", "iccg_two_level", "jacobi_two_level", "jacobi_cg"] {
         let cfg = coarse(&["t_end=0.3", &format!("solver={s}")]);
         let out = run(&cfg, threads(1), &mut |_| {}).unwrap();
         // Default tolerance 1e-6 on the residual: at H/l0 = 10 the PPE is

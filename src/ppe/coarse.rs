@@ -1,5 +1,6 @@
-//! Coarse-grid correction of the two-level preconditioner (`solver =
-//! "iccg_two_level"`): M^{-1} r = IC(0)^{-1} r + P A_c^{-1} P^T r.
+//! Coarse-grid correction of the two-level preconditioners (`solver =
+//! "iccg_two_level"`: M^{-1} r = IC(0)^{-1} r + P A_c^{-1} P^T r; `solver =
+//! "jacobi_two_level"`: the same with D^{-1}, src/ppe/jacobi_two_level.rs).
 //!
 //! The unknowns are aggregated by position into square cells of side h_c;
 //! P is the piecewise-constant prolongation (one column per non-empty
@@ -53,8 +54,10 @@ pub struct Coarse {
     numeric: Vec<f64>,
     mem: Option<MemBuffer>,
     factored: bool,
-    /// Coarse vector (restricted residual, then coarse correction).
+    /// Coarse vector (restricted residual, then coarse correction), and a
+    /// copy of the restricted residual.
     rc: Vec<f64>,
+    rc_restricted: Vec<f64>,
 }
 
 impl std::fmt::Debug for Coarse {
@@ -208,24 +211,52 @@ impl Coarse {
 
     /// z += P A_c^{-1} P^T r.
     pub fn add(&mut self, r: &[f64], z: &mut [f64]) {
-        let (Some(sym), Some(mem)) = (&self.symbolic, &mut self.mem) else {
+        if self.solve_restricted(r).is_none() {
             return;
+        }
+        for (&a, zi) in self.agg.iter().zip(z.iter_mut()) {
+            *zi += self.rc[a as usize];
+        }
+    }
+
+    /// e = A_c^{-1} P^T r, kept for [`Coarse::correction`]; returns
+    /// (P^T r) . e, the coarse part of r . M^{-1} r, or `None` (and no e)
+    /// without a factor.
+    pub fn solve_restricted(&mut self, r: &[f64]) -> Option<f64> {
+        let (Some(sym), Some(mem)) = (&self.symbolic, &mut self.mem) else {
+            return None;
         };
         if !self.factored {
-            return;
+            return None;
         }
         self.rc.iter_mut().for_each(|v| *v = 0.0);
         for (&a, &ri) in self.agg.iter().zip(r) {
             self.rc[a as usize] += ri;
         }
+        self.rc_restricted.clone_from(&self.rc);
         LltRef::new(sym, &self.numeric).solve_in_place_with_conj(
             Conj::No,
             faer::ColMut::from_slice_mut(&mut self.rc).as_mat_mut(),
             Par::Seq,
             MemStack::new(mem),
         );
-        for (&a, zi) in self.agg.iter().zip(z.iter_mut()) {
-            *zi += self.rc[a as usize];
-        }
+        Some(
+            self.rc_restricted
+                .iter()
+                .zip(&self.rc)
+                .map(|(u, v)| u * v)
+                .sum(),
+        )
+    }
+
+    /// Whether the last [`Coarse::factor`] succeeded.
+    pub fn is_factored(&self) -> bool {
+        self.factored
+    }
+
+    /// The aggregate of each unknown and the coarse correction e of the
+    /// last [`Coarse::solve_restricted`]: (P e)_i = e[agg[i]].
+    pub fn correction(&self) -> (&[u32], &[f64]) {
+        (&self.agg, &self.rc)
     }
 }

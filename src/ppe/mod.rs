@@ -12,6 +12,7 @@
 pub mod assemble;
 pub mod coarse;
 pub mod direct;
+pub mod jacobi_two_level;
 pub mod pcg;
 
 pub use assemble::{Assembly, PpeInputs};
@@ -93,6 +94,18 @@ pub struct SolveStats {
     pub converged: bool,
 }
 
+impl SolveStats {
+    /// b = 0 (or no unknowns): x = 0 solves it exactly.
+    pub(crate) fn zero_rhs(x: &mut [f64]) -> Self {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        SolveStats {
+            iterations: 0,
+            relative_residual: 0.0,
+            converged: true,
+        }
+    }
+}
+
 /// Error of the direct factorisation (the matrix was not positive definite).
 #[derive(Debug, thiserror::Error)]
 #[error("sparse Cholesky failed: {0}")]
@@ -106,6 +119,7 @@ pub struct LinearSolver {
     pub tolerance: f64,
     pub max_iterations: Option<usize>,
     work: pcg::Workspace,
+    jacobi2: jacobi_two_level::Workspace,
 }
 
 impl LinearSolver {
@@ -115,14 +129,18 @@ impl LinearSolver {
             tolerance,
             max_iterations,
             work: pcg::Workspace::default(),
+            jacobi2: jacobi_two_level::Workspace::default(),
         }
     }
 
-    /// For `iccg_two_level`: the positions of the unknowns of the next
+    /// For the two-level solvers: the positions of the unknowns of the next
     /// solve, aggregated into square cells of side `h` (at least the
     /// matrix's coupling radius). Other solvers ignore it.
     pub fn aggregate(&mut self, pos: impl ExactSizeIterator<Item = Vec2> + Clone, h: f64) {
-        if self.kind == SolverKind::IccgTwoLevel {
+        if matches!(
+            self.kind,
+            SolverKind::IccgTwoLevel | SolverKind::JacobiTwoLevel
+        ) {
             self.work.coarse.aggregate(pos, h);
         }
     }
@@ -137,6 +155,10 @@ impl LinearSolver {
             SolverKind::IccgTwoLevel => pcg::Precond::Ic0Coarse,
             SolverKind::JacobiCg => pcg::Precond::Jacobi,
             SolverKind::Direct => return direct_stats(direct::solve(a, b, x)),
+            SolverKind::JacobiTwoLevel => {
+                let (tol, coarse) = (self.tolerance, &mut self.work.coarse);
+                return jacobi_two_level::solve(a, b, x, tol, cap, coarse, &mut self.jacobi2);
+            }
         };
         pcg::solve(a, b, x, precond, self.tolerance, cap, &mut self.work)
     }

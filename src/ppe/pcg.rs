@@ -171,12 +171,7 @@ pub fn solve(
     }
     let bnorm = par::dot(b, b, &mut w.partials).sqrt();
     if n == 0 || bnorm == 0.0 {
-        x.iter_mut().for_each(|v| *v = 0.0);
-        return SolveStats {
-            iterations: 0,
-            relative_residual: 0.0,
-            converged: true,
-        };
+        return SolveStats::zero_rhs(x);
     }
     match precond {
         Precond::Jacobi => {
