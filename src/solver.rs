@@ -174,6 +174,8 @@ pub struct Solver<K: Kernel, G: GradientForm, D: Domain> {
     pub wall_contact: Option<WallContact>,
     /// Buffers of the renumbering in cell order ([`Solver::reorder`]).
     reorder_scratch: PermuteScratch,
+    /// Per-chunk results of `measure`.
+    measure_chunks: Vec<(Checks, Real, usize)>,
     _ops: PhantomData<(K, G)>,
 }
 
@@ -206,6 +208,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             open: None,
             wall_contact: None,
             reorder_scratch: PermuteScratch::default(),
+            measure_chunks: Vec::new(),
             _ops: PhantomData,
         };
         s.dt = s.next_dt();
@@ -266,7 +269,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let viscous = prm.viscosity > 0.0;
         let s1 = prm.source == SourceKind::DivergenceDensity;
         if viscous || prm.collision.enabled || s1 {
-            self.cells.build(&p.pos, re_max);
+            self.cells.build(&p.pos, 0.5 * re_max);
             let kind = &p.kind;
             self.nbr.build(&self.cells, &p.pos, re_max, |i| {
                 if s1 {
@@ -449,7 +452,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let prm = &self.params;
         let re_max = prm.radii.re_max();
         let p = &mut self.particles;
-        self.cells.build(&p.pos, re_max);
+        // Cells of half the radius (src/neighbors.rs).
+        self.cells.build(&p.pos, 0.5 * re_max);
         let kind = &p.kind;
         self.nbr
             .build(&self.cells, &p.pos, re_max, |i| kind[i].has_pressure());
@@ -569,77 +573,99 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         verdict
     }
 
-    /// The per-step measurements of §6.5 (and the interior set of §6).
+    /// The per-step measurements of §6.5 (and the interior set of §6), in
+    /// one parallel pass over the particles: chunks of fixed size measure
+    /// their particles, and the chunks are merged in order, so the sums do
+    /// not depend on the thread count.
     fn measure(&mut self) -> Checks {
+        const CHUNK: usize = 1024;
         let p = &self.particles;
         let l0 = self.params.l0;
         let (lo, hi) = self.domain.bounds();
-        let geo = Geometry {
-            pos: &p.pos,
-            kind: &p.kind,
-            nbr: &self.nbr,
-        };
+        let domain = &self.domain;
+        let nbr = &self.nbr;
         let n0 = self.params.radii.n.n0;
         let near = (1.5 * l0) * (1.5 * l0);
-        // Interior: Inner fluid with no Surface/Wall/Dummy within 1.5 l0.
         self.interior.resize(p.len(), false);
         self.interior
-            .par_iter_mut()
-            .with_min_len(crate::par::MIN_LEN)
+            .par_chunks_mut(CHUNK)
             .enumerate()
-            .for_each(|(i, int)| {
-                *int = p.kind[i] == Kind::Fluid
-                    && p.flag[i] == Flag::Inner
-                    && geo.nbr.of(i).iter().all(|&j| {
+            .map(|(ch, interior)| {
+                let mut c = Checks {
+                    min_phi: Real::MAX,
+                    min_distance: Real::MAX,
+                    ..Checks::default()
+                };
+                let (mut nsum, mut ncount) = (0.0, 0usize);
+                for (k, int) in interior.iter_mut().enumerate() {
+                    let i = ch * CHUNK + k;
+                    let (r, u) = (p.pos[i], p.vel[i]);
+                    let finite = r[0].is_finite()
+                        && r[1].is_finite()
+                        && u[0].is_finite()
+                        && u[1].is_finite();
+                    if !(finite && p.pressure[i].is_finite()) {
+                        c.non_finite = true;
+                    }
+                    *int = false;
+                    if p.kind[i] != Kind::Fluid {
+                        continue;
+                    }
+                    c.fluid += 1;
+                    let speed = norm(u);
+                    c.max_speed = c.max_speed.max(speed);
+                    c.kinetic_energy += 0.5 * RHO * l0 * l0 * speed * speed;
+                    let phi = domain.phi(r);
+                    c.min_phi = c.min_phi.min(phi);
+                    if phi < 0.0 {
+                        c.penetrating += 1;
+                    }
+                    if r[0] < lo[0] || r[1] < lo[1] || r[0] > hi[0] || r[1] > hi[1] {
+                        c.lost += 1;
+                    }
+                    // One pass over the neighbours: the nearest distance,
+                    // and whether a Surface, wall or dummy particle lies
+                    // within 1.5 l0 (interior: Inner fluid without one).
+                    let (mut d2min, mut boundary_near) = (Real::MAX, false);
+                    for &j in nbr.of(i) {
                         let j = j as usize;
-                        norm2(sub(p.pos[j], p.pos[i])) >= near
-                            || (p.kind[j] == Kind::Fluid && p.flag[j] != Flag::Surface)
-                    });
-            });
+                        let d2 = norm2(sub(p.pos[j], r));
+                        d2min = d2min.min(d2);
+                        boundary_near |=
+                            d2 < near && !(p.kind[j] == Kind::Fluid && p.flag[j] != Flag::Surface);
+                    }
+                    let dmin = d2min.sqrt() / l0;
+                    c.min_distance = c.min_distance.min(dmin);
+                    if dmin < 0.3 {
+                        c.close_pairs += 1;
+                    }
+                    *int = p.flag[i] == Flag::Inner && !boundary_near;
+                    if *int {
+                        nsum += p.n[i] / n0;
+                        ncount += 1;
+                    }
+                }
+                (c, nsum, ncount)
+            })
+            .collect_into_vec(&mut self.measure_chunks);
         let mut c = Checks {
             min_phi: Real::MAX,
             min_distance: Real::MAX,
             ..Checks::default()
         };
         let (mut nsum, mut ncount) = (0.0, 0usize);
-        for i in 0..p.len() {
-            let (r, u) = (p.pos[i], p.vel[i]);
-            let finite =
-                r[0].is_finite() && r[1].is_finite() && u[0].is_finite() && u[1].is_finite();
-            if !(finite && p.pressure[i].is_finite()) {
-                c.non_finite = true;
-            }
-            if p.kind[i] != Kind::Fluid {
-                continue;
-            }
-            c.fluid += 1;
-            let speed = norm(u);
-            c.max_speed = c.max_speed.max(speed);
-            c.kinetic_energy += 0.5 * RHO * l0 * l0 * speed * speed;
-            let phi = self.domain.phi(r);
-            c.min_phi = c.min_phi.min(phi);
-            if phi < 0.0 {
-                c.penetrating += 1;
-            }
-            if r[0] < lo[0] || r[1] < lo[1] || r[0] > hi[0] || r[1] > hi[1] {
-                c.lost += 1;
-            }
-            let dmin = geo
-                .nbr
-                .of(i)
-                .iter()
-                .map(|&j| norm2(sub(p.pos[j as usize], r)))
-                .fold(Real::MAX, Real::min)
-                .sqrt()
-                / l0;
-            c.min_distance = c.min_distance.min(dmin);
-            if dmin < 0.3 {
-                c.close_pairs += 1;
-            }
-            if self.interior[i] {
-                nsum += p.n[i] / n0;
-                ncount += 1;
-            }
+        for (m, s, k) in &self.measure_chunks {
+            c.non_finite |= m.non_finite;
+            c.fluid += m.fluid;
+            c.max_speed = c.max_speed.max(m.max_speed);
+            c.kinetic_energy += m.kinetic_energy;
+            c.min_phi = c.min_phi.min(m.min_phi);
+            c.penetrating += m.penetrating;
+            c.lost += m.lost;
+            c.min_distance = c.min_distance.min(m.min_distance);
+            c.close_pairs += m.close_pairs;
+            nsum += s;
+            ncount += k;
         }
         c.density_drift = if ncount > 0 {
             nsum / ncount as Real - 1.0

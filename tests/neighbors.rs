@@ -4,16 +4,33 @@
 use mpsbench::neighbors::{naive_neighbors, CellList, NeighborList};
 use proptest::prelude::*;
 
+/// Both cell sizes the search supports: the radius (3x3 cells visited) and
+/// half of it (5x5, as the solver uses).
 fn check(pos: &[[f64; 2]], radius: f64) {
-    let mut cells = CellList::default();
-    cells.build(pos, radius);
-    let mut nbr = NeighborList::default();
-    nbr.build(&cells, pos, radius, |_| true);
-    for i in 0..pos.len() {
-        let mut fast = nbr.of(i).to_vec();
-        fast.sort_unstable();
-        assert_eq!(fast, naive_neighbors(pos, i, radius), "particle {i}");
+    for cell in [radius, 0.5 * radius] {
+        let mut cells = CellList::default();
+        cells.build(pos, cell);
+        let mut nbr = NeighborList::default();
+        nbr.build(&cells, pos, radius, |_| true);
+        for i in 0..pos.len() {
+            let mut fast = nbr.of(i).to_vec();
+            fast.sort_unstable();
+            assert_eq!(
+                fast,
+                naive_neighbors(pos, i, radius),
+                "particle {i}, cell {cell}"
+            );
+        }
     }
+}
+
+#[test]
+#[should_panic(expected = "above twice the cell size")]
+fn a_radius_beyond_two_cells_is_refused() {
+    let pos = [[0.0, 0.0], [1.0, 0.0]];
+    let mut cells = CellList::default();
+    cells.build(&pos, 0.4);
+    NeighborList::default().build(&cells, &pos, 1.0, |_| true);
 }
 
 #[test]
