@@ -92,6 +92,18 @@ impl Params {
         (self.coarse_cells * self.l0).max(1.0001 * self.radii.re_max())
     }
 
+    /// The skin of the neighbour lists: they hold the pairs within
+    /// re_max + skin, so that the list built at r* of one step serves the
+    /// viscous term and the collision model at r^{k+1} of the next as long
+    /// as no particle moved more than skin / 2 in the correction (a pair
+    /// then comes at most `skin` closer). 0.05 l0 [PROJ]: measured on the
+    /// dam break at H/l0 = 100, the largest correction move per step has a
+    /// median of 0.002 l0 and exceeds 0.025 l0 in 0.5 % of the steps (those
+    /// rebuild), and the wider radius adds 3 % pairs to the sums at r*.
+    pub fn skin(&self) -> Real {
+        0.05 * self.l0
+    }
+
     pub fn new<K: Kernel>(v: &Variant, l0: Real, t_ramp: Real, u_ref: Real) -> Self {
         let c0 = wcmps::sound_speed(v, u_ref);
         Params {
@@ -174,6 +186,11 @@ pub struct Solver<K: Kernel, G: GradientForm, D: Domain> {
     pub wall_contact: Option<WallContact>,
     /// Buffers of the renumbering in cell order ([`Solver::reorder`]).
     reorder_scratch: PermuteScratch,
+    /// Whether `nbr`, built at r* of the last step with the skin, still
+    /// holds every pair within re_max at the present positions (the
+    /// fluid moved less than half the skin since, no particle was added,
+    /// removed, renumbered or pushed back by a guard).
+    nbr_current: bool,
     /// Per-chunk results of `measure`.
     measure_chunks: Vec<(Checks, Real, usize)>,
     _ops: PhantomData<(K, G)>,
@@ -209,6 +226,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             wall_contact: None,
             reorder_scratch: PermuteScratch::default(),
             measure_chunks: Vec::new(),
+            nbr_current: false,
             _ops: PhantomData,
         };
         s.dt = s.next_dt();
@@ -268,10 +286,11 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         // instead of two (peak memory per particle, issue 8).
         let viscous = prm.viscosity > 0.0;
         let s1 = prm.source == SourceKind::DivergenceDensity;
-        if viscous || prm.collision.enabled || s1 {
-            self.cells.build(&p.pos, 0.5 * re_max);
+        if (viscous || prm.collision.enabled || s1) && !self.nbr_current {
+            let radius = re_max + prm.skin();
+            self.cells.build(&p.pos, 0.5 * radius);
             let kind = &p.kind;
-            self.nbr.build(&self.cells, &p.pos, re_max, |i| {
+            self.nbr.build(&self.cells, &p.pos, radius, |i| {
                 if s1 {
                     kind[i].has_pressure()
                 } else {
@@ -423,19 +442,27 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         if let Some(wc) = &self.wall_contact {
             wall_gradient::<G>(geo, wc, &p.pressure, prm, g, &mut self.acc);
         }
-        p.vel
+        // The largest move |dt u'| decides whether the list built at r*
+        // still holds every pair within re_max at the new positions.
+        let moved = p
+            .vel
             .par_iter_mut()
             .zip(p.pos.par_iter_mut())
             .zip(p.kind.par_iter().zip(self.acc.par_iter()))
-            .for_each(|((u, r), (k, gp))| {
-                if *k == Kind::Fluid {
-                    let du = scale(*gp, -dt / RHO);
-                    u[0] += du[0];
-                    u[1] += du[1];
-                    r[0] += dt * du[0];
-                    r[1] += dt * du[1];
+            .map(|((u, r), (k, gp))| {
+                if *k != Kind::Fluid {
+                    return 0.0;
                 }
-            });
+                let du = scale(*gp, -dt / RHO);
+                u[0] += du[0];
+                u[1] += du[1];
+                r[0] += dt * du[0];
+                r[1] += dt * du[1];
+                dt * norm(du)
+            })
+            .reduce(|| 0.0, Real::max);
+        self.nbr_current =
+            2.0 * moved <= self.params.skin() && self.open.is_none() && self.wall_contact.is_none();
         self.times.lap(Phase::Correction, &mut lap);
         self.end_open_boundaries();
         self.times.lap(Phase::Boundaries, &mut lap);
@@ -452,11 +479,14 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let prm = &self.params;
         let re_max = prm.radii.re_max();
         let p = &mut self.particles;
-        // Cells of half the radius (src/neighbors.rs).
-        self.cells.build(&p.pos, 0.5 * re_max);
+        // Cells of half the radius (src/neighbors.rs); the skin lets the
+        // next step reuse this list (see `skin`).
+        let radius = re_max + prm.skin();
+        self.cells.build(&p.pos, 0.5 * radius);
         let kind = &p.kind;
         self.nbr
-            .build(&self.cells, &p.pos, re_max, |i| kind[i].has_pressure());
+            .build(&self.cells, &p.pos, radius, |i| kind[i].has_pressure());
+        self.nbr_current = false;
         self.times.lap(Phase::Neighbors, lap);
         let geo = Geometry {
             pos: &p.pos,
@@ -510,6 +540,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// across steps; after a call from outside a step, `nbr` and `interior`
     /// describe the old numbering until the next step rebuilds them.
     pub fn reorder(&mut self) {
+        self.nbr_current = false;
         self.cells.build(&self.particles.pos, self.params.l0);
         self.particles
             .permute(self.cells.sorted(), &mut self.reorder_scratch);
@@ -673,6 +704,12 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             0.0
         };
         c
+    }
+
+    /// Whether the neighbour list (built at r* of the last step, radius
+    /// re_max + skin) will serve the next step's terms at r^k unrebuilt.
+    pub fn neighbours_current(&self) -> bool {
+        self.nbr_current
     }
 
     /// Neighbour list geometry at the current positions (valid after a step).

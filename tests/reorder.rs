@@ -6,6 +6,10 @@
 //! it acts the renumbering also changes the order of its impulses (not
 //! round-off); the dam-break checks below stay in the collision-free start
 //! of the collapse and assert that no collision happened.
+//!
+//! Also here, as it shares the set-up: the neighbour list that one step
+//! passes to the next (built at r* with a skin) holds every pair the next
+//! step needs.
 
 use std::path::Path;
 
@@ -13,7 +17,7 @@ use mpsbench::boundary::BoxDomain;
 use mpsbench::config::{RunConfig, SolverKind, Variant};
 use mpsbench::kernel::Wendland;
 use mpsbench::math::{norm2, sub};
-use mpsbench::neighbors::CellList;
+use mpsbench::neighbors::{naive_neighbors, CellList};
 use mpsbench::operators::MinPressure;
 use mpsbench::particles::Kind;
 use mpsbench::run::{run, RunOptions};
@@ -167,4 +171,36 @@ fn tank_metrics_do_not_depend_on_renumbering() {
             "{key}: {b} with renumbering, {a} without"
         );
     }
+}
+
+#[test]
+fn a_reused_neighbour_list_holds_every_pair_within_re() {
+    // 300 steps of the coarse dam break (collapse, collisions, the run-up
+    // on the far wall). Whenever the solver says the list will be reused,
+    // every pair within re_max at the present positions must be in it;
+    // the O(N^2) search is the reference. Renumbering invalidates it.
+    let mut s = dam(20);
+    let re_max = s.params.radii.re_max();
+    let mut reused = 0;
+    for step in 0..300 {
+        assert!(s.step().is_none(), "diverged at step {step}");
+        if !s.neighbours_current() {
+            continue;
+        }
+        reused += 1;
+        let (pos, kind, nbr) = (&s.particles.pos, &s.particles.kind, s.geometry().nbr);
+        for i in (0..pos.len()).filter(|&i| kind[i] == Kind::Fluid) {
+            for j in naive_neighbors(pos, i, re_max) {
+                assert!(
+                    nbr.of(i).contains(&j),
+                    "step {step}: pair ({i}, {j}) missing"
+                );
+            }
+        }
+    }
+    // The correction moves particles by far less than the skin in most
+    // steps (median 0.002 l0 against 0.025 l0 at H/l0 = 100).
+    assert!(reused > 200, "reused in {reused} of 300 steps");
+    s.reorder();
+    assert!(!s.neighbours_current());
 }
