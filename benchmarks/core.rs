@@ -1,6 +1,13 @@
 //! Criterion benches of the building blocks: the cell-list neighbour search
-//! and one PPE solve (Jacobi-PCG, IC(0)-PCG, direct Cholesky) at three sizes
-//! of the still tank (H/l0 = 40, 80, 160). Run with `cargo bench`.
+//! (half-radius cells, as the solver uses) and one PPE solve from zero
+//! (Jacobi-PCG, IC(0)-PCG, the two two-level solvers, direct Cholesky) at
+//! three sizes of the still tank (H/l0 = 40, 80, 160), on one thread.
+//! Run with `cargo bench`.
+//!
+//! Everything runs inside a one-thread rayon pool, as a run does: called
+//! from outside a pool, every parallel loop would hand its work to a pool
+//! thread and wait, which measured 2-3x slower for the PCG at 1.5e3
+//! unknowns.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use mpsbench::config::SolverKind;
@@ -10,7 +17,15 @@ use mpsbench::scenes::tank::{build, example_ppe_at, TankConfig};
 
 const SIZES: [f64; 3] = [40.0, 80.0, 160.0];
 
+fn one_thread() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+}
+
 fn neighbour_search(c: &mut Criterion) {
+    let pool = one_thread();
     let mut g = c.benchmark_group("neighbour_search");
     for h in SIZES {
         let cfg = TankConfig {
@@ -22,9 +37,11 @@ fn neighbour_search(c: &mut Criterion) {
         let (mut cells, mut nbr) = (CellList::default(), NeighborList::default());
         g.bench_with_input(BenchmarkId::from_parameter(p.len()), &p, |b, p| {
             b.iter(|| {
-                cells.build(&p.pos, re);
-                nbr.build(&cells, &p.pos, re, |i| p.kind[i].has_pressure());
-                nbr.pairs()
+                pool.install(|| {
+                    cells.build(&p.pos, 0.5 * re);
+                    nbr.build(&cells, &p.pos, re, |i| p.kind[i].has_pressure());
+                    nbr.pairs()
+                })
             })
         });
     }
@@ -32,6 +49,7 @@ fn neighbour_search(c: &mut Criterion) {
 }
 
 fn ppe_solve(c: &mut Criterion) {
+    let pool = one_thread();
     let mut g = c.benchmark_group("ppe_solve");
     g.sample_size(10);
     for h in SIZES {
@@ -50,7 +68,7 @@ fn ppe_solve(c: &mut Criterion) {
             g.bench_with_input(BenchmarkId::new(format!("{kind:?}"), n), &asm, |b, asm| {
                 b.iter(|| {
                     x.iter_mut().for_each(|v| *v = 0.0);
-                    solver.solve(&asm.matrix, &asm.rhs, &mut x).iterations
+                    pool.install(|| solver.solve(&asm.matrix, &asm.rhs, &mut x).iterations)
                 })
             });
         }
