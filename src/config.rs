@@ -186,8 +186,9 @@ pub struct Variant {
     pub solver: SolverKind,
     /// Relative residual tolerance ||r|| <= tolerance ||b|| of the iterative solvers.
     pub tolerance: f64,
-    /// jacobi_two_level, iccg_two_level: side of the aggregation cells of the coarse-grid
-    /// correction, in units of l0 (raised to re_max where smaller).
+    /// jacobi_two_level, iccg_two_level: side of the aggregation cells of
+    /// the coarse-grid correction, in units of l0 (raised to re_max where
+    /// smaller).
     pub coarse_cell: f64,
     /// Iteration cap; when absent, max(2000, 10 sqrt(N_u)) (MPS_METHOD.md §2.4).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -253,12 +254,13 @@ impl Default for Variant {
             // keeps the PCG iterations nearly flat in N where IC(0) alone
             // grows like sqrt(N); with it, Jacobi needs a third more
             // iterations than IC(0) but no factorisation and no sequential
-            // sweeps: 1.2-1.4x the speed of `iccg_two_level`, 10^3..10^6.
+            // sweeps: 1.15-1.47x the speed of `iccg_two_level` from 1.3e4
+            // to 1e6 particles.
             solver: SolverKind::JacobiTwoLevel,
             // Measured (reports/performance/tolerance.md): from 1e-10 to
-            // 1e-6 the tank pressure error and the dam-break front error do
-            // not move beyond their run-to-run spread, while IC(0)-PCG
-            // needs about a quarter fewer iterations than at 1e-8.
+            // 1e-4 the tank pressure error and the dam-break errors do not
+            // move beyond their run-to-run spread; 1e-6 needs about 30 %
+            // fewer iterations than the spec's 1e-8.
             tolerance: 1e-6,
             max_iterations: None,
             coarse_cell: 4.0,

@@ -283,7 +283,9 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         // 1. Neighbours at r^k, needed by the viscous term, the collision
         // model and (for all pressure particles) the S1 source's n^k. They
         // go into `nbr`, which step 4 rebuilds at r*: one list's memory
-        // instead of two (peak memory per particle, issue 8).
+        // instead of two (peak memory per particle, issue 8). Most steps
+        // need no search here: the list of the last step's step 4 is still
+        // current thanks to its skin (`Params::skin`).
         let viscous = prm.viscosity > 0.0;
         let s1 = prm.source == SourceKind::DivergenceDensity;
         if (viscous || prm.collision.enabled || s1) && !self.nbr_current {

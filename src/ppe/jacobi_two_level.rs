@@ -11,9 +11,10 @@
 //! costs about as much as a dozen matrix-vector products at that density)
 //! and no sequential triangular sweeps, so every pass runs in parallel.
 //! Measured (README, "Performance"): about 22 iterations against IC(0) +
-//! coarse's 17, each cheaper, and 1.2-1.4x the speed of `iccg_two_level`
-//! from 10^3 to 10^6 particles. [PROJ] A textbook two-level additive
-//! preconditioner, not from the MPS literature.
+//! coarse's 17, each cheaper; whole runs 1.15-1.47x the speed of
+//! `iccg_two_level` from 1.3e4 to 1e6 particles (both scenes, one thread).
+//! [PROJ] A textbook two-level additive preconditioner, not from the MPS
+//! literature.
 //!
 //! The passes (r . z is known without a fourth pass: r . D^{-1} r is summed
 //! in pass 2 and the coarse part (P^T r) . e comes with the coarse solve):
