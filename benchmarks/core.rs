@@ -38,8 +38,7 @@ fn neighbour_search(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::from_parameter(p.len()), &p, |b, p| {
             b.iter(|| {
                 pool.install(|| {
-                    cells.build(&p.pos, 0.5 * re);
-                    nbr.build(&cells, &p.pos, re, |i| p.kind[i].has_pressure());
+                    nbr.search(&mut cells, &p.pos, re, |i| p.kind[i].has_pressure());
                     nbr.pairs()
                 })
             })

@@ -119,7 +119,6 @@ impl CellList {
 
     /// Cells around a particle's cell that a search of `radius` visits: 1
     /// when the cells are at least the radius, 2 when at least half of it.
-    #[inline(always)]
     fn reach(&self, radius: Real) -> i64 {
         let tol = 1.0 + 1e-12;
         if radius <= self.cell * tol {
@@ -139,11 +138,11 @@ impl CellList {
     /// without branches (a comparison added as 0 or 1), which the compiler
     /// can vectorise; particle i itself is counted and then taken off.
     #[inline]
-    fn count_within(&self, pos: &[Vec2], i: usize, radius: Real) -> usize {
+    fn count_within(&self, pos: &[Vec2], i: usize, radius: Real, reach: i64) -> usize {
         let p = pos[i];
         let r2 = radius * radius;
         let mut hits = 0usize;
-        for (a, b) in self.ranges_around(p, self.reach(radius)) {
+        for (a, b) in self.ranges_around(p, reach) {
             hits += self.sorted_pos[a..b]
                 .iter()
                 .map(|q| (norm2(sub(*q, p)) < r2) as usize)
@@ -160,7 +159,14 @@ impl CellList {
     /// last entry, so the cursor is clamped and the last neighbour kept
     /// aside and put back at the end.
     #[inline]
-    fn fill_within(&self, pos: &[Vec2], i: usize, radius: Real, row: &mut [u32]) -> usize {
+    fn fill_within(
+        &self,
+        pos: &[Vec2],
+        i: usize,
+        radius: Real,
+        reach: i64,
+        row: &mut [u32],
+    ) -> usize {
         let len = row.len();
         if len == 0 {
             return 0;
@@ -168,7 +174,7 @@ impl CellList {
         let p = pos[i];
         let r2 = radius * radius;
         let (mut k, mut last) = (0usize, 0u32);
-        for (a, b) in self.ranges_around(p, self.reach(radius)) {
+        for (a, b) in self.ranges_around(p, reach) {
             for (q, &j) in self.sorted_pos[a..b].iter().zip(&self.sorted[a..b]) {
                 let hit = (norm2(sub(*q, p)) < r2) & (j as usize != i);
                 row[k.min(len - 1)] = j;
@@ -209,6 +215,7 @@ impl NeighborList {
     ) {
         let n = pos.len();
         self.radius = radius;
+        let reach = cells.reach(radius);
         self.counts.resize(n, 0);
         self.counts
             .par_iter_mut()
@@ -216,7 +223,7 @@ impl NeighborList {
             .enumerate()
             .for_each(|(i, c)| {
                 *c = if searches(i) {
-                    cells.count_within(pos, i, radius)
+                    cells.count_within(pos, i, radius, reach)
                 } else {
                     0
                 };
@@ -234,9 +241,22 @@ impl NeighborList {
             // `indices` (offsets were summed from the same counts), and the
             // second pass finds exactly the neighbours counted in the first.
             let row = unsafe { out.range(a, b) };
-            let k = cells.fill_within(pos, i, radius, row);
+            let k = cells.fill_within(pos, i, radius, reach, row);
             debug_assert_eq!(k, b - a);
         });
+    }
+
+    /// Rebuilds `cells` with cells of half the radius (the solver's choice,
+    /// see the module notes) and this list from them.
+    pub fn search(
+        &mut self,
+        cells: &mut CellList,
+        pos: &[Vec2],
+        radius: Real,
+        searches: impl Fn(usize) -> bool + Sync,
+    ) {
+        cells.build(pos, 0.5 * radius);
+        self.build(cells, pos, radius, searches);
     }
 
     /// The neighbours of particle i.

@@ -289,10 +289,9 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let viscous = prm.viscosity > 0.0;
         let s1 = prm.source == SourceKind::DivergenceDensity;
         if (viscous || prm.collision.enabled || s1) && !self.nbr_current {
-            let radius = re_max + prm.skin();
-            self.cells.build(&p.pos, 0.5 * radius);
             let kind = &p.kind;
-            self.nbr.build(&self.cells, &p.pos, radius, |i| {
+            let radius = re_max + prm.skin();
+            self.nbr.search(&mut self.cells, &p.pos, radius, |i| {
                 if s1 {
                     kind[i].has_pressure()
                 } else {
@@ -463,8 +462,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 dt * norm(du)
             })
             .reduce(|| 0.0, Real::max);
-        self.nbr_current =
-            2.0 * moved <= self.params.skin() && self.open.is_none() && self.wall_contact.is_none();
+        self.nbr_current = 2.0 * moved <= self.params.skin();
         self.times.lap(Phase::Correction, &mut lap);
         self.end_open_boundaries();
         self.times.lap(Phase::Boundaries, &mut lap);
@@ -481,13 +479,11 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let prm = &self.params;
         let re_max = prm.radii.re_max();
         let p = &mut self.particles;
-        // Cells of half the radius (src/neighbors.rs); the skin lets the
-        // next step reuse this list (see `skin`).
-        let radius = re_max + prm.skin();
-        self.cells.build(&p.pos, 0.5 * radius);
+        // The skin lets the next step reuse this list (see `Params::skin`).
         let kind = &p.kind;
+        let radius = re_max + prm.skin();
         self.nbr
-            .build(&self.cells, &p.pos, radius, |i| kind[i].has_pressure());
+            .search(&mut self.cells, &p.pos, radius, |i| kind[i].has_pressure());
         self.nbr_current = false;
         self.times.lap(Phase::Neighbors, lap);
         let geo = Geometry {
@@ -512,7 +508,9 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// this step, and the scratch sized to the new count.
     fn begin_step(&mut self, lap: &mut Lap) {
         if let Some(ob) = &mut self.open {
+            // Particles are inserted and deleted: the list is not current.
             ob.apply(&mut self.particles, self.last.dt);
+            self.nbr_current = false;
         }
         self.times.lap(Phase::Boundaries, lap);
         let every = self.params.reorder_interval;
@@ -552,6 +550,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// section crossings of the open boundaries.
     fn end_open_boundaries(&mut self) {
         if let Some(wc) = &mut self.wall_contact {
+            // The guard may push particles back: the list is not current.
+            self.nbr_current = false;
             wc.guard(
                 &self.domain,
                 &mut self.particles,

@@ -27,7 +27,7 @@
 //! added in chunk order, so the iterates do not depend on the thread count.
 
 use super::coarse::Coarse;
-use super::{row_dot, Csr, SolveStats};
+use super::{row_dot, Csr, SolveStats, Stop};
 use rayon::prelude::*;
 
 /// Reusable vectors (no allocation per step once warm).
@@ -59,14 +59,14 @@ pub fn solve(
     a: &Csr,
     b: &[f64],
     x: &mut [f64],
-    tol: f64,
-    max_iter: usize,
+    stop: Stop,
     coarse: &mut Coarse,
     w: &mut Workspace,
 ) -> SolveStats {
+    let Stop { tol, max_iter } = stop;
     let n = a.n;
     let ch = chunk_len(n);
-    for v in [&mut w.r, &mut w.p, &mut w.q, &mut w.inv_diag] {
+    for v in [&mut w.r, &mut w.p, &mut w.q] {
         v.resize(n, 0.0);
     }
     w.partials.resize(n.div_ceil(ch), [0.0; 2]);
@@ -74,14 +74,7 @@ pub fn solve(
     if n == 0 || bnorm == 0.0 {
         return SolveStats::zero_rhs(x);
     }
-    w.inv_diag
-        .par_chunks_mut(ch)
-        .enumerate()
-        .for_each(|(c, d)| {
-            for (k, d) in d.iter_mut().enumerate() {
-                *d = 1.0 / a.diag(c * ch + k);
-            }
-        });
+    a.inverse_diagonal(&mut w.inv_diag);
     coarse.factor(a);
     // r = b - A x, with r . r and r . D^{-1} r.
     let (r, dinv) = (&mut w.r, &w.inv_diag);

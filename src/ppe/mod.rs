@@ -45,6 +45,16 @@ impl Csr {
             });
     }
 
+    /// 1 / A_ii for every row, into `out` (the Jacobi preconditioner).
+    pub fn inverse_diagonal(&self, out: &mut Vec<f64>) {
+        use rayon::prelude::*;
+        out.resize(self.n, 0.0);
+        out.par_iter_mut()
+            .with_min_len(crate::par::MIN_LEN)
+            .enumerate()
+            .for_each(|(i, d)| *d = 1.0 / self.diag(i));
+    }
+
     pub fn nnz(&self) -> usize {
         self.col.len()
     }
@@ -85,6 +95,14 @@ pub(crate) fn row_dot<T: Copy + Into<f64>>(val: &[T], col: &[u32], x: &[f64]) ->
     t
 }
 
+/// When an iterative solve stops: ||r|| <= tol ||b||, or after `max_iter`
+/// iterations.
+#[derive(Clone, Copy, Debug)]
+pub struct Stop {
+    pub tol: f64,
+    pub max_iter: usize,
+}
+
 /// Outcome of one linear solve.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolveStats {
@@ -120,6 +138,8 @@ pub struct LinearSolver {
     pub max_iterations: Option<usize>,
     work: pcg::Workspace,
     jacobi2: jacobi_two_level::Workspace,
+    /// The coarse-grid correction of both two-level solvers.
+    coarse: coarse::Coarse,
 }
 
 impl LinearSolver {
@@ -130,6 +150,7 @@ impl LinearSolver {
             max_iterations,
             work: pcg::Workspace::default(),
             jacobi2: jacobi_two_level::Workspace::default(),
+            coarse: coarse::Coarse::default(),
         }
     }
 
@@ -141,26 +162,29 @@ impl LinearSolver {
             self.kind,
             SolverKind::IccgTwoLevel | SolverKind::JacobiTwoLevel
         ) {
-            self.work.coarse.aggregate(pos, h);
+            self.coarse.aggregate(pos, h);
         }
     }
 
     /// Solves A x = b; `x` holds the warm start on entry.
     pub fn solve(&mut self, a: &Csr, b: &[f64], x: &mut [f64]) -> SolveStats {
-        let cap = self
-            .max_iterations
-            .unwrap_or_else(|| 2000usize.max((10.0 * (a.n as f64).sqrt()) as usize));
+        let stop = Stop {
+            tol: self.tolerance,
+            max_iter: self
+                .max_iterations
+                .unwrap_or_else(|| 2000usize.max((10.0 * (a.n as f64).sqrt()) as usize)),
+        };
         let precond = match self.kind {
             SolverKind::Iccg => pcg::Precond::Ic0,
             SolverKind::IccgTwoLevel => pcg::Precond::Ic0Coarse,
             SolverKind::JacobiCg => pcg::Precond::Jacobi,
             SolverKind::Direct => return direct_stats(direct::solve(a, b, x)),
             SolverKind::JacobiTwoLevel => {
-                let (tol, coarse) = (self.tolerance, &mut self.work.coarse);
-                return jacobi_two_level::solve(a, b, x, tol, cap, coarse, &mut self.jacobi2);
+                let (coarse, w) = (&mut self.coarse, &mut self.jacobi2);
+                return jacobi_two_level::solve(a, b, x, stop, coarse, w);
             }
         };
-        pcg::solve(a, b, x, precond, self.tolerance, cap, &mut self.work)
+        pcg::solve(a, b, x, precond, stop, &mut self.coarse, &mut self.work)
     }
 }
 

@@ -3,9 +3,9 @@
 //! 2x at large N here (brief, measured) and because it warm-starts from the
 //! previous pressure.
 
-use super::{row_dot, Csr, SolveStats};
+use super::coarse::Coarse;
+use super::{row_dot, Csr, SolveStats, Stop};
 use crate::par;
-use rayon::prelude::*;
 
 /// Preconditioner choice.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,7 +26,6 @@ pub struct Workspace {
     inv_diag: Vec<f64>,
     partials: Vec<f64>,
     ic: Ic0,
-    pub(super) coarse: super::coarse::Coarse,
 }
 
 /// Incomplete Cholesky factor L of A, IC(0): L has A's lower pattern.
@@ -161,10 +160,11 @@ pub fn solve(
     b: &[f64],
     x: &mut [f64],
     precond: Precond,
-    tol: f64,
-    max_iter: usize,
+    stop: Stop,
+    coarse: &mut Coarse,
     w: &mut Workspace,
 ) -> SolveStats {
+    let Stop { tol, max_iter } = stop;
     let n = a.n;
     for v in [&mut w.r, &mut w.z, &mut w.p, &mut w.q] {
         v.resize(n, 0.0);
@@ -174,17 +174,11 @@ pub fn solve(
         return SolveStats::zero_rhs(x);
     }
     match precond {
-        Precond::Jacobi => {
-            w.inv_diag.resize(n, 0.0);
-            w.inv_diag
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(i, d)| *d = 1.0 / a.diag(i));
-        }
+        Precond::Jacobi => a.inverse_diagonal(&mut w.inv_diag),
         Precond::Ic0 => w.ic.factor(a),
         Precond::Ic0Coarse => {
             w.ic.factor(a);
-            w.coarse.factor(a);
+            coarse.factor(a);
         }
     }
     // r = b - A x
@@ -200,7 +194,7 @@ pub fn solve(
             converged: true,
         };
     }
-    apply(precond, a, w);
+    apply(precond, a, coarse, w);
     w.p.copy_from_slice(&w.z);
     let mut rz = par::dot(&w.r, &w.z, &mut w.partials);
     while it < max_iter {
@@ -217,7 +211,7 @@ pub fn solve(
         if rnorm <= tol * bnorm {
             break;
         }
-        apply(precond, a, w);
+        apply(precond, a, coarse, w);
         let rz_new = par::dot(&w.r, &w.z, &mut w.partials);
         let beta = rz_new / rz;
         rz = rz_new;
@@ -231,7 +225,7 @@ pub fn solve(
     }
 }
 
-fn apply(precond: Precond, a: &Csr, w: &mut Workspace) {
+fn apply(precond: Precond, a: &Csr, coarse: &mut Coarse, w: &mut Workspace) {
     match precond {
         Precond::Jacobi => {
             w.z.iter_mut()
@@ -241,7 +235,7 @@ fn apply(precond: Precond, a: &Csr, w: &mut Workspace) {
         Precond::Ic0 => w.ic.apply(a, &w.r, &mut w.z),
         Precond::Ic0Coarse => {
             w.ic.apply(a, &w.r, &mut w.z);
-            w.coarse.add(&w.r, &mut w.z);
+            coarse.add(&w.r, &mut w.z);
         }
     }
 }
