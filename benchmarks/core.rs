@@ -52,7 +52,7 @@ fn ppe_solve(c: &mut Criterion) {
     let mut g = c.benchmark_group("ppe_solve");
     g.sample_size(10);
     for h in SIZES {
-        let (asm, at, l0) = example_ppe_at(h);
+        let (asm, at, l0) = example_ppe_at(h, true);
         let n = asm.matrix.n;
         for kind in [
             SolverKind::JacobiCg,

@@ -148,7 +148,8 @@ fn phases(c: &mut Criterion) {
                                     &p.pressure,
                                     i,
                                     operators::DummyGradient::Skip,
-                                );
+                                )
+                                .0;
                             }
                         })
                     })

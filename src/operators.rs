@@ -22,13 +22,20 @@ pub struct Geometry<'a> {
     pub nbr: &'a NeighborList,
 }
 
-/// Pair factor f_ij of the pressure gradient (MPS_METHOD.md §1.3).
+/// Pair factor f_ij of the pressure gradient (MPS_METHOD.md §1.3). Both
+/// forms are P_j plus a term of particle i alone, `offset(P_i, P̂_i)`, which
+/// lets [`gradient_at`] sum P_j and the offset separately in one pass.
 pub trait GradientForm: Copy + Send + Sync + 'static {
     const NAME: &'static str;
     /// Whether P̂_i (the local minimum pressure) is needed.
     const USES_MIN: bool;
+    /// f_ij - P_j, from P_i and P̂_i.
+    fn offset(p_i: Real, p_hat_i: Real) -> Real;
     /// f_ij from P_i, P_j and P̂_i.
-    fn pair(p_i: Real, p_j: Real, p_hat_i: Real) -> Real;
+    #[inline(always)]
+    fn pair(p_i: Real, p_j: Real, p_hat_i: Real) -> Real {
+        p_j + Self::offset(p_i, p_hat_i)
+    }
 }
 
 /// G1, seed Eq. 6 with Eq. 9: f_ij = P_j - P̂_i, P̂_i = min(P_i, min_j P_j).
@@ -39,8 +46,8 @@ impl GradientForm for MinPressure {
     const NAME: &'static str = "min_pressure";
     const USES_MIN: bool = true;
     #[inline(always)]
-    fn pair(_p_i: Real, p_j: Real, p_hat_i: Real) -> Real {
-        p_j - p_hat_i
+    fn offset(_p_i: Real, p_hat_i: Real) -> Real {
+        -p_hat_i
     }
 }
 
@@ -53,8 +60,8 @@ impl GradientForm for Toyoda {
     const NAME: &'static str = "toyoda";
     const USES_MIN: bool = false;
     #[inline(always)]
-    fn pair(p_i: Real, p_j: Real, _p_hat_i: Real) -> Real {
-        p_j + p_i
+    fn offset(p_i: Real, _p_hat_i: Real) -> Real {
+        p_i
     }
 }
 
@@ -157,25 +164,16 @@ pub enum DummyGradient {
     Hydrostatic { rho: Real, gravity: Vec2 },
 }
 
-/// P̂_i of G1 (seed Eq. 9): the minimum of P over i and its non-dummy
-/// neighbours within re.
-#[inline]
-pub fn min_pressure_at(g: Geometry, rv: &RefValues, phi: &[Real], i: usize) -> Real {
-    let pi = g.pos[i];
-    let re2 = rv.re * rv.re;
-    let mut p_hat = phi[i];
-    for &j in g.nbr.of(i) {
-        let j = j as usize;
-        if g.kind[j] != Kind::Dummy && norm2(sub(g.pos[j], pi)) < re2 {
-            p_hat = p_hat.min(phi[j]);
-        }
-    }
-    p_hat
-}
-
 /// Gradient (d/n0) sum_j f_ij r_ij w(r_ij)/r_ij^2 of a scalar field at one
-/// particle, over every neighbour within re, with the pair factor of `G`.
-/// P̂_i (G1, seed Eq. 9) is the minimum over the non-dummy neighbours.
+/// particle, over every neighbour within re, with the pair factor of `G`,
+/// and P̂_i (G1, seed Eq. 9: the minimum over i and its non-dummy
+/// neighbours within re; P_i for forms without it).
+///
+/// One pass over the neighbours: with f_ij = P_j + offset_i the sum splits
+/// into sum_j P_j c_ij r_ij + offset_i sum_j c_ij r_ij (c = w/r^2), so P̂_i
+/// need not be known before the sum. The split adds terms of size P r/r^2
+/// instead of (P_j - P̂_i) r/r^2; at P ~ rho g H the extra round-off is
+/// ~1e-16 rho g H / l0 per term, far below the gradient's own error.
 #[inline]
 pub fn gradient_at<K: Kernel, G: GradientForm>(
     g: Geometry,
@@ -183,21 +181,17 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
     phi: &[Real],
     i: usize,
     dummy: DummyGradient,
-) -> Vec2 {
+) -> (Vec2, Real) {
     let pi = g.pos[i];
     let re2 = rv.re * rv.re;
     let p_i = phi[i];
-    let p_hat = if G::USES_MIN {
-        min_pressure_at(g, rv, phi, i)
-    } else {
-        p_i
-    };
-    let mut s = [0.0, 0.0];
+    let mut p_hat = p_i;
+    let (mut sp, mut s1) = ([0.0, 0.0], [0.0, 0.0]);
     for &j in g.nbr.of(i) {
         let j = j as usize;
         let r = sub(g.pos[j], pi);
         let r2 = norm2(r);
-        if r2 >= re2 || r2 == 0.0 {
+        if r2 >= re2 {
             continue;
         }
         let p_j = match (g.kind[j], dummy) {
@@ -205,11 +199,23 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
             (Kind::Dummy, DummyGradient::Hydrostatic { rho, gravity }) => {
                 (p_i + rho * dot(gravity, r)).max(0.0)
             }
-            _ => phi[j],
+            _ => {
+                if G::USES_MIN {
+                    p_hat = p_hat.min(phi[j]);
+                }
+                phi[j]
+            }
         };
-        let c = G::pair(p_i, p_j, p_hat) * K::w(r2.sqrt(), rv.re) / r2;
-        s[0] += c * r[0];
-        s[1] += c * r[1];
+        if r2 == 0.0 {
+            continue;
+        }
+        let c = K::w(r2.sqrt(), rv.re) / r2;
+        sp[0] += p_j * c * r[0];
+        sp[1] += p_j * c * r[1];
+        s1[0] += c * r[0];
+        s1[1] += c * r[1];
     }
-    [DIM / rv.n0 * s[0], DIM / rv.n0 * s[1]]
+    let k = G::offset(p_i, p_hat);
+    let a = DIM / rv.n0;
+    ([a * (sp[0] + k * s1[0]), a * (sp[1] + k * s1[1])], p_hat)
 }

@@ -35,8 +35,8 @@ mod flags;
 mod gradient;
 mod wcmps;
 use collision::collide;
-use flags::set_flags;
-use gradient::{pressure_gradient, wall_gradient};
+use flags::density_and_flags;
+use gradient::pressure_gradient;
 pub use wcmps::tait_pressure;
 
 /// Numerical parameters of a run, derived from the variant and the scene.
@@ -202,6 +202,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     pub fn new(particles: Particles, params: Params, domain: D, limits: Limits) -> Self {
         let n = particles.len();
         let linear = LinearSolver::new(params.solver, params.tolerance, params.max_iterations);
+        let params_sorted = linear.needs_sorted_rows();
         let mut s = Solver {
             particles,
             params,
@@ -219,7 +220,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             acc: vec![[0.0; 2]; n],
             n_old: Vec::new(),
             div: Vec::new(),
-            asm: Assembly::default(),
+            asm: Assembly::new(params_sorted),
             linear,
             x: Vec::new(),
             open: None,
@@ -439,10 +440,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             p.pressure[i as usize] = v;
         }
         // 9. Correction: u' = -(dt/rho) grad P, u += u', r += dt u'.
-        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, &mut self.acc);
-        if let Some(wc) = &self.wall_contact {
-            wall_gradient::<G>(geo, wc, &p.pressure, prm, g, &mut self.acc);
-        }
+        let wall = self.wall_contact.as_ref();
+        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, wall, &mut self.acc);
         // The largest move |dt u'| decides whether the list built at r*
         // still holds every pair within re_max at the new positions.
         let moved = p
@@ -491,12 +490,11 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             kind: &p.kind,
             nbr: &self.nbr,
         };
-        operators::number_density::<K>(geo, prm.radii.n.re, |i| kind[i].has_pressure(), &mut p.n);
         if let Some(wc) = &mut self.wall_contact {
             wc.update(&self.domain, p, prm.l0, g);
-            wc.add_density(&mut p.n);
         }
-        set_flags::<K>(geo, &p.n, prm, &mut p.flag);
+        let wall = self.wall_contact.as_ref();
+        density_and_flags::<K>(geo, prm, wall, &mut p.n, &mut p.flag);
     }
 
     /// The start of a step (either pressure model), while no neighbour list

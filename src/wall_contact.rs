@@ -86,12 +86,13 @@ impl WallContact {
             });
     }
 
-    /// n_i += Z_n(delta_i).
-    pub fn add_density(&self, n: &mut [Real]) {
-        for (ni, d) in n.iter_mut().zip(&self.delta) {
-            if d.is_finite() {
-                *ni += self.tables.z_n(*d);
-            }
+    /// Z_n(delta_i), the missing wall's part of n_i (0 away from the wall).
+    pub fn density_term(&self, i: usize) -> Real {
+        let d = self.delta[i];
+        if d.is_finite() {
+            self.tables.z_n(d)
+        } else {
+            0.0
         }
     }
 

@@ -28,6 +28,63 @@ fn matrix_is_symmetric_with_sorted_rows() {
 }
 
 #[test]
+fn diagonal_first_rows_hold_the_sorted_rows_and_solve_alike() {
+    // The Jacobi solvers' rows (diagonal first, the rest in neighbour
+    // order) are the sorted rows permuted.
+    let (sorted, _, _) = example_ppe_at(16.0, true);
+    let (first, _, _) = example_ppe_at(16.0, false);
+    let (a, f) = (&sorted.matrix, &first.matrix);
+    assert_eq!(
+        (a.n, &a.row_ptr, &sorted.rhs),
+        (f.n, &f.row_ptr, &first.rhs)
+    );
+    let mut unsorted_rows = 0;
+    for i in 0..a.n {
+        let (s, e) = (a.row_ptr[i], a.row_ptr[i + 1]);
+        assert_eq!(f.col[s], i as u32, "row {i}: diagonal not first");
+        let mut entries: Vec<(u32, f64)> = f.col[s..e]
+            .iter()
+            .copied()
+            .zip(f.val[s..e].iter().copied())
+            .collect();
+        unsorted_rows += entries.windows(2).any(|w| w[0].0 > w[1].0) as usize;
+        entries.sort_by_key(|e| e.0);
+        let want: Vec<(u32, f64)> = a.col[s..e]
+            .iter()
+            .copied()
+            .zip(a.val[s..e].iter().copied())
+            .collect();
+        assert_eq!(entries, want, "row {i}");
+        assert_eq!(f.diag(i), a.diag(i));
+    }
+    assert!(
+        unsorted_rows > 0,
+        "no row to test the diagonal-first form on"
+    );
+    // Both forms give the Jacobi solvers the same solution: the rows differ
+    // in the order of their additions only, so the solutions agree to the
+    // solve tolerance (1e-10 on the residual of a well-conditioned system,
+    // see pcg_agrees_with_direct), not bit for bit.
+    for kind in [SolverKind::JacobiCg, SolverKind::JacobiTwoLevel] {
+        let solve = |m: &mpsbench::ppe::Csr| {
+            let mut x = vec![0.0; m.n];
+            let st = LinearSolver::new(kind, 1e-10, None).solve(m, &sorted.rhs, &mut x);
+            assert!(st.converged, "{kind:?}: {st:?}");
+            x
+        };
+        let (xs, xf) = (solve(a), solve(f));
+        let scale = xs.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let err = xs
+            .iter()
+            .zip(&xf)
+            .map(|(u, v)| (u - v).abs())
+            .fold(0.0, f64::max)
+            / scale;
+        assert!(err < 1e-6, "{kind:?}: {err:e}");
+    }
+}
+
+#[test]
 fn pcg_agrees_with_direct() {
     let asm = assembled();
     let (a, b) = (&asm.matrix, &asm.rhs);
@@ -80,7 +137,7 @@ fn two_level_agrees_with_direct() {
     // H/l0 = 40 (about 1 600 unknowns), a smooth solution P = 1 - y/H
     // (the kind of error the coarse correction is for), from zero and
     // from a warm start with a rough error.
-    let (asm, at, l0) = example_ppe_at(40.0);
+    let (asm, at, l0) = example_ppe_at(40.0, true);
     let a = &asm.matrix;
     let h = 40.0 * l0;
     let want: Vec<f64> = at.iter().map(|p| 1.0 - p[1] / h).collect();
@@ -125,7 +182,7 @@ fn jacobi_two_level_does_not_depend_on_the_thread_count() {
     // Partial sums over chunks fixed by N alone, added in order: the same
     // iterates, bit for bit, on one thread and on three. H/l0 = 80 (about
     // 6 300 unknowns) makes more than one chunk.
-    let (asm, at, l0) = example_ppe_at(80.0);
+    let (asm, at, l0) = example_ppe_at(80.0, false);
     let solve = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

@@ -29,6 +29,13 @@ use crate::par::{offsets_from_counts, Disjoint};
 use crate::particles::{Flag, Kind};
 use rayon::prelude::*;
 
+/// Sorted rows: what every solver can take.
+impl Default for Assembly {
+    fn default() -> Self {
+        Assembly::new(true)
+    }
+}
+
 /// Sentinel of `index_of` for particles that are not unknowns.
 pub const NOT_UNKNOWN: u32 = u32::MAX;
 
@@ -61,8 +68,14 @@ pub struct PpeInputs<'a> {
 
 /// The assembled system and the map between unknowns and particles,
 /// reused from step to step.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct Assembly {
+    /// Whether rows are sorted by column (IC(0) and the direct solver need
+    /// it). Otherwise each row holds its diagonal first and the rest in
+    /// neighbour-list order: the Jacobi solvers only multiply by A, and the
+    /// sort cost about a sixth of the assembly (measured, README
+    /// "Performance").
+    pub sorted_rows: bool,
     pub matrix: Csr,
     pub rhs: Vec<f64>,
     /// Particle id of every unknown.
@@ -73,6 +86,18 @@ pub struct Assembly {
 }
 
 impl Assembly {
+    /// An empty assembly; `sorted_rows` as in [`Assembly::sorted_rows`].
+    pub fn new(sorted_rows: bool) -> Self {
+        Assembly {
+            sorted_rows,
+            matrix: Csr::default(),
+            rhs: Vec::new(),
+            particle_of: Vec::new(),
+            index_of: Vec::new(),
+            counts: Vec::new(),
+        }
+    }
+
     /// Builds A and b for the current flags and positions.
     pub fn assemble<K: Kernel>(&mut self, g: Geometry, inp: PpeInputs) {
         let np = g.pos.len();
@@ -126,6 +151,7 @@ impl Assembly {
         let inv_rho = 1.0 / inp.rho;
         let c_comp = inp.compressibility / (inp.dt * inp.dt);
         let src = inp.relaxation / (inp.dt * inp.dt);
+        let sorted_rows = self.sorted_rows;
         self.rhs
             .par_iter_mut()
             .with_min_len(crate::par::MIN_LEN)
@@ -170,7 +196,9 @@ impl Assembly {
                 }
                 col[0] = row as u32;
                 val[0] = inv_rho * a_l * diag + c_comp;
-                sort_row(col, val);
+                if sorted_rows {
+                    sort_row(col, val);
+                }
                 *b = match inp.divergence_source {
                     None => src * (inp.n[i] - n0) / n0,
                     Some((div, n_old)) => -div[i] / inp.dt + src * (n_old[i] - n0) / n0,

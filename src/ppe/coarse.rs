@@ -135,7 +135,12 @@ impl Coarse {
         for i in 0..a.n {
             let ci = self.agg[i] as usize;
             let (xi, yi) = self.cell[ci];
-            for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+            // Four partial stencils, entry by entry in turn: most entries of
+            // a row land on the same slot (the own aggregate), and adding
+            // them into one array made every add wait for the previous one
+            // (about 12 cycles an entry, measured); four chains overlap.
+            let mut acc = [[0.0; 9]; 4];
+            for (t, k) in (a.row_ptr[i]..a.row_ptr[i + 1]).enumerate() {
                 let (xj, yj) = self.cell[self.agg[a.col[k] as usize] as usize];
                 let dx = (xj as i64 - xi as i64 + 1) as usize;
                 let dy = (yj as i64 - yi as i64 + 1) as usize;
@@ -145,7 +150,10 @@ impl Coarse {
                     self.factored = false;
                     return false;
                 }
-                self.stencil[ci][dy * 3 + dx] += a.val[k];
+                acc[t & 3][dy * 3 + dx] += a.val[k];
+            }
+            for (d, s) in self.stencil[ci].iter_mut().enumerate() {
+                *s += (acc[0][d] + acc[1][d]) + (acc[2][d] + acc[3][d]);
             }
         }
         // CSR with increasing columns: stencil order (dy, then dx) visits

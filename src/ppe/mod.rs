@@ -1,7 +1,9 @@
 //! The pressure Poisson equation (MPS_METHOD.md §2.4): assembly and solvers.
 //!
 //! **Matrix type.** The PPE matrix is a plain CSR triple of `Vec`s
-//! ([`Csr`]) with sorted column indices. We own the arrays rather than use
+//! ([`Csr`]) with sorted column indices for IC(0) and the direct solver,
+//! the diagonal first for the Jacobi solvers ([`Assembly::sorted_rows`]).
+//! We own the arrays rather than use
 //! `sprs::CsMat` because (a) assembly writes rows in parallel into arrays
 //! sized by a count pass, which a plain triple allows without copies, (b) the
 //! hand-written PCG and IC(0) need nothing but slices, and (c) the matrix is
@@ -21,7 +23,8 @@ use crate::config::SolverKind;
 use crate::math::Vec2;
 
 /// A square sparse matrix in compressed-row form, column indices sorted
-/// within each row.
+/// within each row, or each row's diagonal first and the rest in any order
+/// (the Jacobi solvers' form, [`Assembly::sorted_rows`]).
 #[derive(Clone, Debug, Default)]
 pub struct Csr {
     pub n: usize,
@@ -59,9 +62,13 @@ impl Csr {
         self.col.len()
     }
 
-    /// The diagonal entry of row i (0 if absent).
+    /// The diagonal entry of row i (0 if absent): first in the row, or
+    /// found by bisection in a sorted row.
     pub fn diag(&self, i: usize) -> f64 {
         let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+        if a < b && self.col[a] == i as u32 {
+            return self.val[a];
+        }
         match self.col[a..b].binary_search(&(i as u32)) {
             Ok(k) => self.val[a + k],
             Err(_) => 0.0,
@@ -152,6 +159,13 @@ impl LinearSolver {
             jacobi2: jacobi_two_level::Workspace::default(),
             coarse: coarse::Coarse::default(),
         }
+    }
+
+    /// Whether this solver needs the rows of A sorted by column: IC(0)
+    /// works on the lower triangle in order, faer's Cholesky takes sorted
+    /// columns; the Jacobi solvers only multiply by A.
+    pub fn needs_sorted_rows(&self) -> bool {
+        !matches!(self.kind, SolverKind::JacobiTwoLevel | SolverKind::JacobiCg)
     }
 
     /// For the two-level solvers: the positions of the unknowns of the next

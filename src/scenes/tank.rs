@@ -473,11 +473,15 @@ fn pressure_figure<K: Kernel, Gr: GradientForm>(
 /// pseudo-random 5 % of l0 (so the density source is not zero). For tests of
 /// the linear solvers and for the benches; `Standard` kernel, radii 2.1/2.1/3.1.
 pub fn example_ppe(h_over_l0: f64) -> Assembly {
-    example_ppe_at(h_over_l0).0
+    example_ppe_at(h_over_l0, true).0
 }
 
-/// [`example_ppe`] with the positions of its unknowns (row order) and l0.
-pub fn example_ppe_at(h_over_l0: f64) -> (Assembly, Vec<crate::math::Vec2>, f64) {
+/// [`example_ppe`] with the positions of its unknowns (row order) and l0;
+/// rows sorted or diagonal first ([`Assembly::sorted_rows`]).
+pub fn example_ppe_at(
+    h_over_l0: f64,
+    sorted_rows: bool,
+) -> (Assembly, Vec<crate::math::Vec2>, f64) {
     let c = TankConfig {
         h_over_l0,
         ..TankConfig::default()
@@ -512,7 +516,7 @@ pub fn example_ppe_at(h_over_l0: f64) -> (Assembly, Vec<crate::math::Vec2>, f64)
             }
         })
         .collect();
-    let mut asm = Assembly::default();
+    let mut asm = Assembly::new(sorted_rows);
     asm.assemble::<Standard>(
         geo,
         PpeInputs {

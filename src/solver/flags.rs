@@ -6,22 +6,35 @@ use crate::kernel::Kernel;
 use crate::math::{norm, norm2, sub, Real};
 use crate::operators::Geometry;
 use crate::particles::{Flag, Kind};
+use crate::wall_contact::WallContact;
 use rayon::prelude::*;
 
-/// Surface detection on n* (MPS_METHOD.md §3.1, rule F1 or F3), plus the
-/// rules that a particle with fewer than 2 neighbours is Surface and a wall
-/// with no fluid within re_lap is Ignored. Dummies are never tested.
-pub(crate) fn set_flags<K: Kernel>(geo: Geometry, n: &[Real], prm: &Params, flag: &mut [Flag]) {
+/// The number density n*_i = sum_j w(r_ij) over all neighbours within re_n
+/// (plus the BC-C wall term Z_n with `wall`), and from it the surface
+/// detection (MPS_METHOD.md §3.1, rule F1 or F3), plus the rules that a
+/// particle with fewer than 2 neighbours is Surface and a wall with no
+/// fluid within re_lap is Ignored. Dummies are never tested (n = 0,
+/// Ignored). One pass over the neighbours: the flags read only n*_i of the
+/// particle itself.
+pub(crate) fn density_and_flags<K: Kernel>(
+    geo: Geometry,
+    prm: &Params,
+    wall: Option<&WallContact>,
+    n: &mut [Real],
+    flag: &mut [Flag],
+) {
     let threshold = prm.beta * prm.radii.n.n0;
     let re_n = prm.radii.n.re;
     let centroid = prm.surface == SurfaceRule::DensityCentroid;
     let theta = prm.surface_theta * prm.l0;
     let (re_n2, re_l2) = (prm.radii.n.re.powi(2), prm.radii.lap.re.powi(2));
     flag.par_iter_mut()
+        .zip(n.par_iter_mut())
         .with_min_len(crate::par::MIN_LEN)
         .enumerate()
-        .for_each(|(i, f)| {
+        .for_each(|(i, (f, n))| {
             let k = geo.kind[i];
+            *n = 0.0;
             if !k.has_pressure() {
                 *f = Flag::Ignored;
                 return;
@@ -35,22 +48,23 @@ pub(crate) fn set_flags<K: Kernel>(geo: Geometry, n: &[Real], prm: &Params, flag
                 let r2 = norm2(r);
                 if r2 < re_n2 {
                     count += 1;
+                    let w = K::w(r2.sqrt(), re_n);
+                    wsum += w;
                     if centroid {
-                        let w = K::w(r2.sqrt(), re_n);
                         moment[0] += r[0] * w;
                         moment[1] += r[1] * w;
-                        wsum += w;
                     }
                 }
                 if r2 < re_l2 && matches!(geo.kind[j], Kind::Fluid | Kind::Inflow) {
                     fluid_near = true;
                 }
             }
+            *n = wsum + wall.map_or(0.0, |wc| wc.density_term(i));
             *f = if k == Kind::Wall && !fluid_near {
                 Flag::Ignored
             } else if count < 2 {
                 Flag::Surface
-            } else if n[i] < threshold && (!centroid || norm(moment) > theta * wsum) {
+            } else if *n < threshold && (!centroid || norm(moment) > theta * wsum) {
                 // F3: NPCD = |sum r_ij w| / (l0 sum w) > theta_c.
                 Flag::Surface
             } else {
@@ -92,11 +106,13 @@ mod tests {
             kind: &p.kind,
             nbr: &nbr,
         };
-        let mut n = vec![0.0; p.len()];
-        operators::number_density::<Standard>(geo, prm.radii.n.re, |_| true, &mut n);
+        let mut n_ref = vec![0.0; p.len()];
+        operators::number_density::<Standard>(geo, prm.radii.n.re, |_| true, &mut n_ref);
         let rows_flagged = |prm: &Params| {
-            let mut flag = vec![Flag::Inner; p.len()];
-            set_flags::<Standard>(geo, &n, prm, &mut flag);
+            let (mut flag, mut n) = (vec![Flag::Inner; p.len()], vec![0.0; p.len()]);
+            density_and_flags::<Standard>(geo, prm, None, &mut n, &mut flag);
+            // The fused pass sums the same terms in the same order.
+            assert_eq!(n, n_ref);
             // Depths of the flagged rows in the middle column, upper half (the
             // block is free at the bottom and the sides too).
             (6..12)

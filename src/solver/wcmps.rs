@@ -23,7 +23,7 @@
 //! variants/wcmps.toml is the baseline; variants/wcmps_av.toml sets 0.02).
 //! It is not part of §5 [PROJ; UNVERIFIED whether the paper used one].
 
-use super::{collide, pressure_gradient, wall_gradient, Params, Solver, RHO};
+use super::{collide, pressure_gradient, Params, Solver, RHO};
 use crate::boundary::Domain;
 use crate::config::{NegativePressure, Variant};
 use crate::diagnostics::Divergence;
@@ -154,10 +154,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         self.times.lap(Phase::Predictor, &mut lap);
         // 5. u += -(dt/rho) <grad P^k> (D1 dummies, BC-C wall term), then
         // r += dt u^{k+1}; inflow particles move with their prescribed U_in.
-        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, &mut self.acc);
-        if let Some(wc) = &self.wall_contact {
-            wall_gradient::<G>(geo, wc, &p.pressure, prm, g, &mut self.acc);
-        }
+        let wall = self.wall_contact.as_ref();
+        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, wall, &mut self.acc);
         p.vel
             .par_iter_mut()
             .zip(p.pos.par_iter_mut())
