@@ -148,6 +148,7 @@ fn phases(c: &mut Criterion) {
                                     &p.pressure,
                                     i,
                                     operators::DummyGradient::Skip,
+                                    |_, _| {},
                                 )
                                 .0;
                             }

@@ -5,7 +5,38 @@
 //! DIVERGED. A diverged run is a result: its reason, step and time are
 //! recorded, not hidden.
 
+use crate::math::Real;
+use crate::particles::{Flag, Kind};
 use serde::Serialize;
+
+/// The neighbour part of the per-step checks for one fluid particle: the
+/// squared distance to its nearest neighbour (close pairs, §6.5) and
+/// whether a Surface, wall or dummy particle lies within 1.5 l0 (the
+/// interior set of §6 is Inner fluid without one).
+#[derive(Clone, Copy, Debug)]
+pub struct Proximity {
+    pub d2min: Real,
+    pub boundary_near: bool,
+    /// (1.5 l0)^2.
+    near2: Real,
+}
+
+impl Proximity {
+    pub fn new(l0: Real) -> Self {
+        Proximity {
+            d2min: Real::MAX,
+            boundary_near: false,
+            near2: (1.5 * l0) * (1.5 * l0),
+        }
+    }
+
+    /// Takes in a neighbour at squared distance `d2`.
+    #[inline(always)]
+    pub fn pair(&mut self, d2: Real, kind: Kind, flag: Flag) {
+        self.d2min = self.d2min.min(d2);
+        self.boundary_near |= d2 < self.near2 && !(kind == Kind::Fluid && flag != Flag::Surface);
+    }
+}
 
 /// What the solver measured in one step, for the guard.
 #[derive(Clone, Copy, Debug, Default)]

@@ -174,6 +174,9 @@ pub enum DummyGradient {
 /// need not be known before the sum. The split adds terms of size P r/r^2
 /// instead of (P_j - P̂_i) r/r^2; at P ~ rho g H the extra round-off is
 /// ~1e-16 rho g H / l0 per term, far below the gradient's own error.
+///
+/// `seen(j, r_ij^2)` is called for every neighbour within re (any kind,
+/// before dummies are skipped), for measurements that ride on this pass.
 #[inline]
 pub fn gradient_at<K: Kernel, G: GradientForm>(
     g: Geometry,
@@ -181,6 +184,7 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
     phi: &[Real],
     i: usize,
     dummy: DummyGradient,
+    mut seen: impl FnMut(usize, Real),
 ) -> (Vec2, Real) {
     let pi = g.pos[i];
     let re2 = rv.re * rv.re;
@@ -194,6 +198,7 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
         if r2 >= re2 {
             continue;
         }
+        seen(j, r2);
         let p_j = match (g.kind[j], dummy) {
             (Kind::Dummy, DummyGradient::Skip) => continue,
             (Kind::Dummy, DummyGradient::Hydrostatic { rho, gravity }) => {

@@ -15,7 +15,7 @@ use crate::config::{
     Collision, DummyPressure, NegativePressure, PressureKind, SolverKind, SourceKind, SurfaceRule,
     Variant,
 };
-use crate::diagnostics::{Checks, Divergence, Guard, Limits};
+use crate::diagnostics::{Checks, Divergence, Guard, Limits, Proximity};
 use crate::kernel::{Kernel, Radii};
 use crate::math::{norm, norm2, scale, sub, Real, Vec2, G};
 use crate::neighbors::{CellList, NeighborList};
@@ -165,8 +165,12 @@ pub struct Solver<K: Kernel, G: GradientForm, D: Domain> {
     pub guard: Guard,
     pub last: StepStats,
     /// Interior flag of 6.x metrics: Inner fluid with no Surface, Wall or
-    /// Dummy neighbour within 1.5 l0 (set every step).
+    /// Dummy neighbour within 1.5 l0 (set every step; by I-MPS at r*, by
+    /// WC-MPS at the end of the step, see [`Solver::measure`]).
     pub interior: Vec<bool>,
+    /// Squared nearest-neighbour distance of each fluid particle at r*,
+    /// from the I-MPS gradient pass.
+    near: Vec<Real>,
     /// Wall and CPU seconds per phase of the step, accumulated over the run.
     pub times: PhaseTimes,
     cells: CellList,
@@ -214,6 +218,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             guard: Guard::default(),
             last: StepStats::default(),
             interior: vec![false; n],
+            near: vec![Real::MAX; n],
             times: PhaseTimes::default(),
             cells: CellList::default(),
             nbr: NeighborList::default(),
@@ -441,7 +446,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         }
         // 9. Correction: u' = -(dt/rho) grad P, u += u', r += dt u'.
         let wall = self.wall_contact.as_ref();
-        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, wall, &mut self.acc);
+        let prox = (self.near.as_mut_slice(), self.interior.as_mut_slice());
+        pressure_gradient::<K, G>(geo, &p.pressure, &p.flag, prm, g, wall, &mut self.acc, prox);
         // The largest move |dt u'| decides whether the list built at r*
         // still holds every pair within re_max at the new positions.
         let moved = p
@@ -519,7 +525,10 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         if let Some(ob) = &mut self.open {
             ob.begin_step(&self.particles);
         }
-        self.acc.resize(self.particles.len(), [0.0, 0.0]);
+        let n = self.particles.len();
+        self.acc.resize(n, [0.0, 0.0]);
+        self.near.resize(n, Real::MAX);
+        self.interior.resize(n, false);
         self.times.lap(Phase::Boundaries, lap);
     }
 
@@ -608,6 +617,15 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// one parallel pass over the particles: chunks of fixed size measure
     /// their particles, and the chunks are merged in order, so the sums do
     /// not depend on the thread count.
+    ///
+    /// The nearest-neighbour distance and the interior set come, for I-MPS,
+    /// from the gradient pass at r* (`near`, `interior`), one pass over the
+    /// neighbours fewer; n* and the flags they go with are of r* too. The
+    /// correction then moves particles by |dt u'|, whose largest value in a
+    /// step has a median of 0.002 l0 (see [`Params::skin`]), against the
+    /// 0.3 l0 and 0.05 l0 of the close-pair rule. [PROJ] WC-MPS moves
+    /// particles by up to 0.2 l0 after its gradient, so it measures them
+    /// here, at the end of the step.
     fn measure(&mut self) -> Checks {
         const CHUNK: usize = 1024;
         let p = &self.particles;
@@ -616,7 +634,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let domain = &self.domain;
         let nbr = &self.nbr;
         let n0 = self.params.radii.n.n0;
-        let near = (1.5 * l0) * (1.5 * l0);
+        let at_rstar = self.params.pressure != PressureKind::WeaklyCompressible;
+        let near = &self.near;
         self.interior.resize(p.len(), false);
         self.interior
             .par_chunks_mut(CHUNK)
@@ -638,8 +657,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     if !(finite && p.pressure[i].is_finite()) {
                         c.non_finite = true;
                     }
-                    *int = false;
                     if p.kind[i] != Kind::Fluid {
+                        *int = false;
                         continue;
                     }
                     c.fluid += 1;
@@ -654,23 +673,22 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     if r[0] < lo[0] || r[1] < lo[1] || r[0] > hi[0] || r[1] > hi[1] {
                         c.lost += 1;
                     }
-                    // One pass over the neighbours: the nearest distance,
-                    // and whether a Surface, wall or dummy particle lies
-                    // within 1.5 l0 (interior: Inner fluid without one).
-                    let (mut d2min, mut boundary_near) = (Real::MAX, false);
-                    for &j in nbr.of(i) {
-                        let j = j as usize;
-                        let d2 = norm2(sub(p.pos[j], r));
-                        d2min = d2min.min(d2);
-                        boundary_near |=
-                            d2 < near && !(p.kind[j] == Kind::Fluid && p.flag[j] != Flag::Surface);
-                    }
+                    let d2min = if at_rstar {
+                        near[i]
+                    } else {
+                        let mut prox = Proximity::new(l0);
+                        for &j in nbr.of(i) {
+                            let j = j as usize;
+                            prox.pair(norm2(sub(p.pos[j], r)), p.kind[j], p.flag[j]);
+                        }
+                        *int = p.flag[i] == Flag::Inner && !prox.boundary_near;
+                        prox.d2min
+                    };
                     let dmin = d2min.sqrt() / l0;
                     c.min_distance = c.min_distance.min(dmin);
                     if dmin < 0.3 {
                         c.close_pairs += 1;
                     }
-                    *int = p.flag[i] == Flag::Inner && !boundary_near;
                     if *int {
                         nsum += p.n[i] / n0;
                         ncount += 1;

@@ -109,14 +109,21 @@ fn check_kernel<K: Kernel>() {
         // consistent on a full symmetric lattice because sum r w / r^2 = 0).
         let (a, b, c) = (3.0, -2.0, 7.0);
         let phi: Vec<f64> = pos.iter().map(|p| a * p[0] + b * p[1] + c).collect();
-        let (gm, _) =
-            operators::gradient_at::<K, MinPressure>(g, &rv, &phi, 0, DummyGradient::Skip);
+        let (gm, _) = operators::gradient_at::<K, MinPressure>(
+            g,
+            &rv,
+            &phi,
+            0,
+            DummyGradient::Skip,
+            |_, _| {},
+        );
         assert!(
             (gm[0] - a).abs() < 1e-9 && (gm[1] - b).abs() < 1e-9,
             "{} re={re}: G1 {gm:?}",
             K::NAME
         );
-        let (gt, _) = operators::gradient_at::<K, Toyoda>(g, &rv, &phi, 0, DummyGradient::Skip);
+        let (gt, _) =
+            operators::gradient_at::<K, Toyoda>(g, &rv, &phi, 0, DummyGradient::Skip, |_, _| {});
         assert!(
             (gt[0] - a).abs() < 1e-9 && (gt[1] - b).abs() < 1e-9,
             "{} re={re}: G2 {gt:?}",

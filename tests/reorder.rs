@@ -19,7 +19,7 @@ use mpsbench::kernel::Wendland;
 use mpsbench::math::{norm2, sub};
 use mpsbench::neighbors::{naive_neighbors, CellList};
 use mpsbench::operators::MinPressure;
-use mpsbench::particles::Kind;
+use mpsbench::particles::{Flag, Kind};
 use mpsbench::run::{run, RunOptions};
 use mpsbench::scenes::dam_break::{self, DamBreakConfig};
 use mpsbench::solver::Solver;
@@ -203,4 +203,52 @@ fn a_reused_neighbour_list_holds_every_pair_within_re() {
     assert!(reused > 200, "reused in {reused} of 300 steps");
     s.reorder();
     assert!(!s.neighbours_current());
+}
+
+#[test]
+fn the_interior_set_from_the_gradient_pass_matches_the_end_of_step() {
+    // I-MPS takes the interior set (Inner fluid with no Surface, wall or
+    // dummy particle within 1.5 l0) from the gradient pass at r*; the
+    // correction then moves the particles. In a step after which the
+    // neighbour list is reusable, no particle moved more than skin / 2, so
+    // no pair distance changed by more than the skin: a particle may
+    // differ from the O(N^2) test at the end-of-step positions only if a
+    // boundary particle lies within the skin of 1.5 l0 from it.
+    let mut s = dam(20);
+    let (l0, skin) = (s.params.l0, s.params.skin());
+    let (mut checked, mut interior_seen, mut differ) = (0, 0, 0);
+    for step in 0..300 {
+        assert!(s.step().is_none(), "diverged at step {step}");
+        let p = &s.particles;
+        assert!((0..p.len()).all(|i| p.kind[i] == Kind::Fluid || !s.interior[i]));
+        if !s.neighbours_current() {
+            continue;
+        }
+        checked += 1;
+        for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+            let boundary = |j: u32| {
+                let j = j as usize;
+                !(p.kind[j] == Kind::Fluid && p.flag[j] != Flag::Surface)
+            };
+            let near = naive_neighbors(&p.pos, i, 1.5 * l0 + skin);
+            let d = |j: u32| norm2(sub(p.pos[j as usize], p.pos[i])).sqrt();
+            let boundary_near = near.iter().any(|&j| boundary(j) && d(j) < 1.5 * l0);
+            let want = p.flag[i] == Flag::Inner && !boundary_near;
+            interior_seen += s.interior[i] as usize;
+            if s.interior[i] != want {
+                differ += 1;
+                assert!(
+                    near.iter()
+                        .any(|&j| boundary(j) && (d(j) - 1.5 * l0).abs() <= skin),
+                    "step {step}, particle {i}: interior {} unexplained",
+                    s.interior[i]
+                );
+            }
+        }
+    }
+    assert!(
+        checked > 200 && interior_seen > 0,
+        "{checked} steps, {interior_seen}"
+    );
+    eprintln!("{differ} particle-steps differ, each explained by the move");
 }

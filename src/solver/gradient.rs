@@ -2,10 +2,11 @@
 
 use super::{Params, RHO};
 use crate::config::DummyPressure;
+use crate::diagnostics::Proximity;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec2};
 use crate::operators::{self, DummyGradient, Geometry, GradientForm, DIM};
-use crate::particles::Kind;
+use crate::particles::{Flag, Kind};
 use crate::wall_contact::WallContact;
 use rayon::prelude::*;
 
@@ -14,13 +15,21 @@ use rayon::prelude::*;
 /// P̂_i (G1) is the minimum over the F/W/I neighbours within re_grad. With
 /// BC-C (`wall`) the wall-weight part is added in the same pass, with the
 /// same P̂_i.
+///
+/// The same pass also measures, for every fluid particle, its nearest
+/// neighbour within re_grad and whether it is interior (the neighbour part
+/// of [`Proximity`]), into `near` (squared distance, `Real::MAX` for none)
+/// and `interior`; other particles get `Real::MAX` and false.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn pressure_gradient<K: Kernel, G: GradientForm>(
     geo: Geometry,
     pressure: &[Real],
+    flag: &[Flag],
     prm: &Params,
     g: Vec2,
     wall: Option<&WallContact>,
     out: &mut [Vec2],
+    (near, interior): (&mut [Real], &mut [bool]),
 ) {
     let dummy = match prm.dummy {
         DummyPressure::Skip => DummyGradient::Skip,
@@ -32,15 +41,20 @@ pub(crate) fn pressure_gradient<K: Kernel, G: GradientForm>(
     let rv = &prm.radii.grad;
     let c = DIM / rv.n0;
     out.par_iter_mut()
+        .zip(near.par_iter_mut().zip(interior.par_iter_mut()))
         .with_min_len(crate::par::MIN_LEN)
         .enumerate()
-        .for_each(|(i, o)| {
+        .for_each(|(i, (o, (near, int)))| {
             *o = [0.0, 0.0];
+            (*near, *int) = (Real::MAX, false);
             if geo.kind[i] != Kind::Fluid {
                 return;
             }
-            let (grad, p_hat) = operators::gradient_at::<K, G>(geo, rv, pressure, i, dummy);
+            let mut prox = Proximity::new(prm.l0);
+            let seen = |j: usize, d2: Real| prox.pair(d2, geo.kind[j], flag[j]);
+            let (grad, p_hat) = operators::gradient_at::<K, G>(geo, rv, pressure, i, dummy, seen);
             *o = grad;
+            (*near, *int) = (prox.d2min, flag[i] == Flag::Inner && !prox.boundary_near);
             if let Some(wc) = wall.filter(|wc| wc.delta[i].is_finite()) {
                 let p_i = pressure[i];
                 let t = wc.gradient(i, G::pair(p_i, p_i, p_hat), RHO, g);

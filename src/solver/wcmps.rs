@@ -154,8 +154,11 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         self.times.lap(Phase::Predictor, &mut lap);
         // 5. u += -(dt/rho) <grad P^k> (D1 dummies, BC-C wall term), then
         // r += dt u^{k+1}; inflow particles move with their prescribed U_in.
+        // (The gradient pass's proximity results are of r^k; WC-MPS
+        // measures again after the move, see `Solver::measure`.)
         let wall = self.wall_contact.as_ref();
-        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, wall, &mut self.acc);
+        let prox = (self.near.as_mut_slice(), self.interior.as_mut_slice());
+        pressure_gradient::<K, G>(geo, &p.pressure, &p.flag, prm, g, wall, &mut self.acc, prox);
         p.vel
             .par_iter_mut()
             .zip(p.pos.par_iter_mut())
