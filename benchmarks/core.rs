@@ -4,6 +4,12 @@
 //! three sizes of the still tank (H/l0 = 40, 80, 160), on one thread.
 //! Run with `cargo bench`.
 //!
+//! `handoff` measures why two threads do not pay on a 7 000-particle step
+//! (README, "Performance"): one parallel loop of about 25 us of work (one
+//! thread) over 7 000 values, after a serial stretch of 0 or 50 us in
+//! which a second rayon worker has nothing to do, on one and on two
+//! threads. The time per iteration includes the serial stretch.
+//!
 //! Everything runs inside a one-thread rayon pool, as a run does: called
 //! from outside a pool, every parallel loop would hand its work to a pool
 //! thread and wait, which measured 2-3x slower for the PCG at 1.5e3
@@ -75,5 +81,42 @@ fn ppe_solve(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, neighbour_search, ppe_solve);
+fn handoff(c: &mut Criterion) {
+    let mut g = c.benchmark_group("handoff");
+    let mut v = vec![1.0f64; 7000];
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for gap_us in [0u64, 50] {
+            let id = BenchmarkId::new(format!("{threads}_threads"), format!("gap_{gap_us}us"));
+            // The whole measurement inside the pool: from outside, every
+            // iteration would be a hand-off of its own.
+            g.bench_function(id, |b| {
+                pool.install(|| {
+                    b.iter(|| {
+                        use rayon::prelude::*;
+                        // The serial stretch: the caller busy, the other
+                        // worker idle (it goes to sleep after a while).
+                        let t = std::time::Instant::now();
+                        while t.elapsed() < std::time::Duration::from_micros(gap_us) {
+                            std::hint::spin_loop();
+                        }
+                        v.par_chunks_mut(256).for_each(|c| {
+                            for x in c.iter_mut() {
+                                for _ in 0..4 {
+                                    *x = (*x * 1.000_000_1 + 1e-9).sqrt();
+                                }
+                            }
+                        });
+                    })
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, neighbour_search, ppe_solve, handoff);
 criterion_main!(benches);
