@@ -29,13 +29,6 @@ use crate::par::{offsets_from_counts, Disjoint};
 use crate::particles::{Flag, Kind};
 use rayon::prelude::*;
 
-/// Sorted rows: what every solver can take.
-impl Default for Assembly {
-    fn default() -> Self {
-        Assembly::new(true)
-    }
-}
-
 /// Sentinel of `index_of` for particles that are not unknowns.
 pub const NOT_UNKNOWN: u32 = u32::MAX;
 
@@ -73,7 +66,7 @@ pub struct Assembly {
     /// Whether rows are sorted by column (IC(0) and the direct solver need
     /// it). Otherwise each row holds its diagonal first and the rest in
     /// neighbour-list order: the Jacobi solvers only multiply by A, and the
-    /// sort cost about a sixth of the assembly (measured, README
+    /// sort cost about 30 % of the assembly (measured, README
     /// "Performance").
     pub sorted_rows: bool,
     pub matrix: Csr,
@@ -83,6 +76,13 @@ pub struct Assembly {
     /// Unknown index of every particle, or [`NOT_UNKNOWN`].
     pub index_of: Vec<u32>,
     counts: Vec<usize>,
+}
+
+/// Sorted rows: what every solver can take.
+impl Default for Assembly {
+    fn default() -> Self {
+        Assembly::new(true)
+    }
 }
 
 impl Assembly {
