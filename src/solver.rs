@@ -36,7 +36,7 @@ mod gradient;
 mod wcmps;
 use collision::collide;
 use flags::density_and_flags;
-use gradient::pressure_gradient;
+use gradient::{pressure_gradient, ProximityOut};
 pub use wcmps::tait_pressure;
 
 /// Numerical parameters of a run, derived from the variant and the scene.
@@ -446,8 +446,12 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         }
         // 9. Correction: u' = -(dt/rho) grad P, u += u', r += dt u'.
         let wall = self.wall_contact.as_ref();
-        let prox = (self.near.as_mut_slice(), self.interior.as_mut_slice());
-        pressure_gradient::<K, G>(geo, &p.pressure, &p.flag, prm, g, wall, &mut self.acc, prox);
+        let prox = ProximityOut {
+            flag: &p.flag,
+            near: &mut self.near,
+            interior: &mut self.interior,
+        };
+        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, wall, &mut self.acc, prox);
         // The largest move |dt u'| decides whether the list built at r*
         // still holds every pair within re_max at the new positions.
         let moved = p
@@ -636,7 +640,6 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let n0 = self.params.radii.n.n0;
         let at_rstar = self.params.pressure != PressureKind::WeaklyCompressible;
         let near = &self.near;
-        self.interior.resize(p.len(), false);
         self.interior
             .par_chunks_mut(CHUNK)
             .enumerate()

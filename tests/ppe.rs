@@ -10,6 +10,19 @@ fn assembled() -> Assembly {
     example_ppe(16.0)
 }
 
+/// max_i |x_i - y_i|.
+fn max_diff(x: &[f64], y: &[f64]) -> f64 {
+    x.iter()
+        .zip(y)
+        .map(|(u, v)| (u - v).abs())
+        .fold(0.0, f64::max)
+}
+
+/// max_i |x_i|.
+fn max_abs(x: &[f64]) -> f64 {
+    x.iter().map(|v| v.abs()).fold(0.0, f64::max)
+}
+
 #[test]
 fn matrix_is_symmetric_with_sorted_rows() {
     let a = assembled().matrix;
@@ -73,13 +86,7 @@ fn diagonal_first_rows_hold_the_sorted_rows_and_solve_alike() {
             x
         };
         let (xs, xf) = (solve(a), solve(f));
-        let scale = xs.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        let err = xs
-            .iter()
-            .zip(&xf)
-            .map(|(u, v)| (u - v).abs())
-            .fold(0.0, f64::max)
-            / scale;
+        let err = max_diff(&xs, &xf) / max_abs(&xs);
         assert!(err < 1e-6, "{kind:?}: {err:e}");
     }
 }
@@ -91,7 +98,7 @@ fn pcg_agrees_with_direct() {
     let mut direct = vec![0.0; a.n];
     let st = LinearSolver::new(SolverKind::Direct, 1e-8, None).solve(a, b, &mut direct);
     assert!(st.converged);
-    let scale = direct.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    let scale = max_abs(&direct);
     assert!(scale > 0.0);
     for kind in [SolverKind::Iccg, SolverKind::JacobiCg] {
         let mut x = vec![0.0; a.n];
@@ -99,12 +106,7 @@ fn pcg_agrees_with_direct() {
         assert!(st.converged, "{kind:?}: {st:?}");
         // ||r|| <= 1e-10 ||b|| bounds the error by cond(A) * 1e-10; the PPE's
         // condition number at N ~ 500 is far below 1e4, so 1e-6 relative holds.
-        let err = x
-            .iter()
-            .zip(&direct)
-            .map(|(u, v)| (u - v).abs())
-            .fold(0.0, f64::max)
-            / scale;
+        let err = max_diff(&x, &direct) / scale;
         assert!(
             err < 1e-6,
             "{kind:?}: max error {err:e} relative to max |P|"
@@ -143,12 +145,7 @@ fn two_level_agrees_with_direct() {
     let want: Vec<f64> = at.iter().map(|p| 1.0 - p[1] / h).collect();
     let mut b = vec![0.0; a.n];
     a.spmv(&want, &mut b);
-    let max_err = |x: &[f64]| {
-        x.iter()
-            .zip(&want)
-            .map(|(u, v)| (u - v).abs())
-            .fold(0.0, f64::max)
-    };
+    let max_err = |x: &[f64]| max_diff(x, &want);
     for kind in [SolverKind::IccgTwoLevel, SolverKind::JacobiTwoLevel] {
         let mut x = vec![0.0; a.n];
         // Cells of 1 l0 are smaller than the coupling radius (3.1 l0): A_c

@@ -10,6 +10,15 @@ use crate::particles::{Flag, Kind};
 use crate::wall_contact::WallContact;
 use rayon::prelude::*;
 
+/// Where [`pressure_gradient`] writes its proximity measurements.
+pub(crate) struct ProximityOut<'a> {
+    /// The free-surface flags at r* (the interior test reads them).
+    pub flag: &'a [Flag],
+    /// Squared nearest-neighbour distance, `Real::MAX` for none.
+    pub near: &'a mut [Real],
+    pub interior: &'a mut [bool],
+}
+
 /// <grad P>_i for every fluid particle with the pair factor of `G`; dummy
 /// neighbours carry P_j = P_i + rho g·r_ij under D1 and are skipped under D0.
 /// P̂_i (G1) is the minimum over the F/W/I neighbours within re_grad. With
@@ -18,19 +27,22 @@ use rayon::prelude::*;
 ///
 /// The same pass also measures, for every fluid particle, its nearest
 /// neighbour within re_grad and whether it is interior (the neighbour part
-/// of [`Proximity`]), into `near` (squared distance, `Real::MAX` for none)
-/// and `interior`; other particles get `Real::MAX` and false.
-#[allow(clippy::too_many_arguments)]
+/// of [`Proximity`]), into `prox`; other particles get `Real::MAX` and
+/// false.
 pub(crate) fn pressure_gradient<K: Kernel, G: GradientForm>(
     geo: Geometry,
     pressure: &[Real],
-    flag: &[Flag],
     prm: &Params,
     g: Vec2,
     wall: Option<&WallContact>,
     out: &mut [Vec2],
-    (near, interior): (&mut [Real], &mut [bool]),
+    prox: ProximityOut,
 ) {
+    let ProximityOut {
+        flag,
+        near,
+        interior,
+    } = prox;
     let dummy = match prm.dummy {
         DummyPressure::Skip => DummyGradient::Skip,
         DummyPressure::Hydrostatic => DummyGradient::Hydrostatic {
