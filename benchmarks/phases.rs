@@ -113,7 +113,7 @@ fn phases(c: &mut Criterion) {
                 gravity: s.gravity(s.t),
                 wall_rhs: None,
             };
-            let mut asm = Assembly::default();
+            let mut asm: Assembly = Assembly::default();
             g.bench_function(BenchmarkId::new(format!("{name}/ppe_assembly"), n), |b| {
                 b.iter(|| pool.install(|| asm.assemble::<Wendland>(geo, inputs)))
             });

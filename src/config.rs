@@ -184,7 +184,10 @@ pub struct Variant {
     pub wall: WallKind,
     pub dummy_pressure: DummyPressure,
     pub solver: SolverKind,
-    /// Relative residual tolerance ||r|| <= tolerance ||b|| of the iterative solvers.
+    /// Relative residual tolerance ||r|| <= tolerance ||b|| of the iterative solvers,
+    /// on the matrix with f32 entries (`ppe::Entry`): on the unrounded one the
+    /// rounding alone leaves about 2e-7 (measured, tests/ppe.rs), so tighter
+    /// tolerances approach the rounded matrix's solution, not the f64 one.
     pub tolerance: f64,
     /// jacobi_two_level, iccg_two_level: side of the aggregation cells of
     /// the coarse-grid correction, in units of l0 (raised to re_max where

@@ -2,9 +2,9 @@
 //! agrees with faer's sparse Cholesky on a matrix assembled from a real MPS
 //! particle configuration.
 
-use mpsbench::config::SolverKind;
-use mpsbench::ppe::{Assembly, LinearSolver};
-use mpsbench::scenes::tank::{example_ppe, example_ppe_at};
+use mpsbench::config::{SolverKind, Variant};
+use mpsbench::ppe::{Assembly, Csr, Entry, LinearSolver};
+use mpsbench::scenes::tank::{example_ppe, example_ppe_at, example_ppe_of};
 
 fn assembled() -> Assembly {
     example_ppe(16.0)
@@ -55,14 +55,14 @@ fn diagonal_first_rows_hold_the_sorted_rows_and_solve_alike() {
     for i in 0..a.n {
         let (s, e) = (a.row_ptr[i], a.row_ptr[i + 1]);
         assert_eq!(f.col[s], i as u32, "row {i}: diagonal not first");
-        let mut entries: Vec<(u32, f64)> = f.col[s..e]
+        let mut entries: Vec<(u32, f32)> = f.col[s..e]
             .iter()
             .copied()
             .zip(f.val[s..e].iter().copied())
             .collect();
         unsorted_rows += entries.windows(2).any(|w| w[0].0 > w[1].0) as usize;
         entries.sort_by_key(|e| e.0);
-        let want: Vec<(u32, f64)> = a.col[s..e]
+        let want: Vec<(u32, f32)> = a.col[s..e]
             .iter()
             .copied()
             .zip(a.val[s..e].iter().copied())
@@ -79,7 +79,7 @@ fn diagonal_first_rows_hold_the_sorted_rows_and_solve_alike() {
     // solve tolerance (1e-10 on the residual of a well-conditioned system,
     // see pcg_agrees_with_direct), not bit for bit.
     for kind in [SolverKind::JacobiCg, SolverKind::JacobiTwoLevel] {
-        let solve = |m: &mpsbench::ppe::Csr| {
+        let solve = |m: &Csr| {
             let mut x = vec![0.0; m.n];
             let st = LinearSolver::new(kind, 1e-10, None).solve(m, &sorted.rhs, &mut x);
             assert!(st.converged, "{kind:?}: {st:?}");
@@ -196,4 +196,50 @@ fn jacobi_two_level_does_not_depend_on_the_thread_count() {
     let (one, three) = (solve(1), solve(3));
     assert!(one.0 > 1);
     assert_eq!(one, three);
+}
+
+#[test]
+fn f32_entries_cost_less_than_the_default_tolerance() {
+    // The solver stores A in f32 (`ppe::Entry`). The exact solution of the
+    // rounded matrix, x32, leaves a residual on the unrounded (f64) one of
+    // at most 2^-24 ||A|| ||x32|| (measured here: 0.17 of the default
+    // tolerance 1e-6). Below half the tolerance, a solve that stops at the
+    // tolerance on the rounded matrix is within 1.5x of it on the
+    // unrounded one; and x32 has to be nearer the exact solution than the
+    // default solver leaves it at that tolerance from zero (measured: a
+    // quarter as far). Then the rounding acts as a tolerance tighter than
+    // the default, and the tolerance study (reports/performance/
+    // tolerance.md) still describes the solver.
+    let d = Variant::default();
+    let (a64, at, l0) = example_ppe_of::<f64>(40.0, true);
+    let (a32, _, _) = example_ppe_of::<f32>(40.0, true);
+    let b = &a64.rhs;
+    assert_eq!(b, &a32.rhs);
+    fn direct<V: Entry>(m: &Csr<V>, b: &[f64]) -> Vec<f64> {
+        let mut x = vec![0.0; m.n];
+        let st = LinearSolver::new(SolverKind::Direct, 0.0, None).solve(m, b, &mut x);
+        assert!(st.converged);
+        x
+    }
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let (exact, x32) = (direct(&a64.matrix, b), direct(&a32.matrix, b));
+    let mut ax = vec![0.0; b.len()];
+    a64.matrix.spmv(&x32, &mut ax);
+    let r: Vec<f64> = b.iter().zip(&ax).map(|(b, ax)| b - ax).collect();
+    let residual = norm(&r) / norm(b);
+    assert!(
+        residual > 0.0 && residual < 0.5 * d.tolerance,
+        "x32's residual on the f64 matrix: {residual:e}"
+    );
+    let scale = max_abs(&exact);
+    let rounding = max_diff(&x32, &exact) / scale;
+    let mut s = LinearSolver::new(d.solver, d.tolerance, None);
+    s.aggregate(at.iter().copied(), d.coarse_cell * l0);
+    let mut x = vec![0.0; a32.matrix.n];
+    assert!(s.solve(&a32.matrix, b, &mut x).converged);
+    let tolerance = max_diff(&x, &exact) / scale;
+    assert!(
+        rounding < tolerance,
+        "rounding {rounding:e} against the tolerance's {tolerance:e}, relative to max |P|"
+    );
 }

@@ -20,7 +20,7 @@
 //! taken with P^k: a dummy with P^k_i + rho g·r_ij <= 0 acts as a Dirichlet
 //! P = 0 neighbour (diagonal only), the others as the Neumann term above.
 
-use super::Csr;
+use super::{Csr, Entry};
 use crate::config::DummyPressure;
 use crate::kernel::{Kernel, Radii};
 use crate::math::{dot, norm2, sub, Real, Vec2};
@@ -62,14 +62,14 @@ pub struct PpeInputs<'a> {
 /// The assembled system and the map between unknowns and particles,
 /// reused from step to step.
 #[derive(Debug)]
-pub struct Assembly {
+pub struct Assembly<V = f32> {
     /// Whether rows are sorted by column (IC(0) and the direct solver need
     /// it). Otherwise each row holds its diagonal first and the rest in
     /// neighbour-list order: the Jacobi solvers only multiply by A, and the
     /// sort cost about 30 % of the assembly (measured, README
     /// "Performance").
     pub sorted_rows: bool,
-    pub matrix: Csr,
+    pub matrix: Csr<V>,
     pub rhs: Vec<f64>,
     /// Particle id of every unknown.
     pub particle_of: Vec<u32>,
@@ -79,13 +79,13 @@ pub struct Assembly {
 }
 
 /// Sorted rows: what every solver can take.
-impl Default for Assembly {
+impl<V: Entry> Default for Assembly<V> {
     fn default() -> Self {
         Assembly::new(true)
     }
 }
 
-impl Assembly {
+impl<V: Entry> Assembly<V> {
     /// An empty assembly; `sorted_rows` as in [`Assembly::sorted_rows`].
     pub fn new(sorted_rows: bool) -> Self {
         Assembly {
@@ -142,7 +142,7 @@ impl Assembly {
         offsets_from_counts(&self.counts, &mut m.row_ptr);
         let nnz = m.row_ptr[nu];
         m.col.resize(nnz, 0);
-        m.val.resize(nnz, 0.0);
+        m.val.resize(nnz, V::default());
         self.rhs.resize(nu, 0.0);
 
         // Pass 2: fill each row, then sort it by column.
@@ -190,12 +190,12 @@ impl Assembly {
                     diag += w;
                     if index_of[j] != NOT_UNKNOWN {
                         col[k] = index_of[j];
-                        val[k] = -inv_rho * a_l * w;
+                        val[k] = V::from_f64(-inv_rho * a_l * w);
                         k += 1;
                     }
                 }
                 col[0] = row as u32;
-                val[0] = inv_rho * a_l * diag + c_comp;
+                val[0] = V::from_f64(inv_rho * a_l * diag + c_comp);
                 if sorted_rows {
                     sort_row(col, val);
                 }
@@ -208,7 +208,7 @@ impl Assembly {
 }
 
 /// Insertion sort of one short row by column (rows hold ~30 entries).
-fn sort_row(col: &mut [u32], val: &mut [f64]) {
+fn sort_row<V: Copy>(col: &mut [u32], val: &mut [V]) {
     for a in 1..col.len() {
         let (c, v) = (col[a], val[a]);
         let mut b = a;

@@ -19,7 +19,7 @@
 //! caller sizes h_c so, and a matrix that breaks it is solved with IC(0)
 //! alone.
 
-use super::Csr;
+use super::{Csr, Entry};
 use crate::math::Vec2;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
@@ -119,7 +119,7 @@ impl Coarse {
     /// (none set, or set for another size) every unknown goes into one
     /// aggregate. Returns false when the Cholesky factorisation failed, in
     /// which case [`Coarse::add`] does nothing.
-    pub fn factor(&mut self, a: &Csr) -> bool {
+    pub fn factor<V: Entry>(&mut self, a: &Csr<V>) -> bool {
         if self.agg.len() != a.n {
             self.agg.clear();
             self.agg.resize(a.n, 0);
@@ -151,7 +151,7 @@ impl Coarse {
                     self.factored = false;
                     return false;
                 }
-                acc[t & 3][dy * 3 + dx] += a.val[k];
+                acc[t & 3][dy * 3 + dx] += a.val[k].into();
             }
             for (d, s) in self.stencil[ci].iter_mut().enumerate() {
                 *s += (acc[0][d] + acc[1][d]) + (acc[2][d] + acc[3][d]);

@@ -27,7 +27,7 @@
 //! added in chunk order, so the iterates do not depend on the thread count.
 
 use super::coarse::Coarse;
-use super::{row_dot, Csr, SolveStats, Stop};
+use super::{row_dot, Csr, Entry, SolveStats, Stop};
 use rayon::prelude::*;
 
 /// Reusable vectors (no allocation per step once warm).
@@ -55,8 +55,8 @@ fn total(partials: &[[f64; 2]], k: usize) -> f64 {
 /// Solves A x = b to ||r|| <= tol ||b||, starting from `x`. `coarse` must
 /// hold the aggregates of A's unknowns (else one aggregate is used, see
 /// [`Coarse::factor`]).
-pub fn solve(
-    a: &Csr,
+pub fn solve<V: Entry>(
+    a: &Csr<V>,
     b: &[f64],
     x: &mut [f64],
     stop: Stop,

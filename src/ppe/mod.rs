@@ -6,10 +6,12 @@
 //! We own the arrays rather than use
 //! `sprs::CsMat` because (a) assembly writes rows in parallel into arrays
 //! sized by a count pass, which a plain triple allows without copies, (b) the
-//! hand-written PCG and IC(0) need nothing but slices, and (c) the matrix is
-//! symmetric, so the same arrays *are* its CSC form and faer's sparse
-//! Cholesky views them without a copy (`direct`). sprs would add a second
-//! representation and a conversion per step for no gain.
+//! hand-written PCG and IC(0) need nothing but slices, (c) the matrix is
+//! symmetric, so the same arrays *are* its CSC form for faer's sparse
+//! Cholesky (`direct`, which copies only the f32 entries to f64), and (d)
+//! the entries are f32 ([`Entry`]), which sprs would store but not multiply
+//! into f64 vectors. sprs would add a second representation and a
+//! conversion per step for no gain.
 
 pub mod assemble;
 pub mod coarse;
@@ -22,20 +24,62 @@ pub use assemble::{Assembly, PpeInputs};
 use crate::config::SolverKind;
 use crate::math::Vec2;
 
+/// The type of a stored matrix entry: f32, what the solver stores, or f64
+/// (the unrounded matrix, for tests of what the rounding costs). Every
+/// product and sum is taken in f64 either way.
+///
+/// Why f32 [PROJ]: the matrix is most of what an iteration streams (about
+/// 29 entries a row at re = 3.1 l0: 348 bytes a row in f64 and u32 indices,
+/// against about 100 for the vectors), so above the caches its bytes set
+/// the cost of the solve. Measured (dam break, one thread, `mpsbench
+/// scaling`): 5.1e4 particles 0.153-0.161 -> 0.127-0.129 CPU-s per step,
+/// 2.6e5 particles 1.01-1.32 -> 0.82-0.85, 770 -> 663 bytes per particle;
+/// the same iterations. Rounding A to f32 changes each entry by at most
+/// 2^-24 of itself; the exact solution of the rounded matrix leaves a
+/// residual of 0.17 of the default tolerance on the unrounded one and lies
+/// a quarter as far from its solution as a default solve does
+/// (tests/ppe.rs). The rounded A is symmetric as stored, so CG and the
+/// preconditioners see an SPD matrix as before.
+pub trait Entry: Copy + Default + Into<f64> + Send + Sync + std::fmt::Debug + 'static {
+    /// The entry nearest to `v`.
+    fn from_f64(v: f64) -> Self;
+    /// The entries in f64: borrowed when they are f64, else converted.
+    fn as_f64(v: &[Self]) -> std::borrow::Cow<'_, [f64]>;
+}
+
+impl Entry for f32 {
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+    fn as_f64(v: &[Self]) -> std::borrow::Cow<'_, [f64]> {
+        v.iter().map(|&x| x as f64).collect()
+    }
+}
+
+impl Entry for f64 {
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    fn as_f64(v: &[Self]) -> std::borrow::Cow<'_, [f64]> {
+        std::borrow::Cow::Borrowed(v)
+    }
+}
+
 /// A square sparse matrix in compressed-row form, column indices sorted
 /// within each row, or each row's diagonal first and the rest in any order
-/// (the Jacobi solvers' form, [`Assembly::sorted_rows`]).
+/// (the Jacobi solvers' form, [`Assembly::sorted_rows`]); entries of type
+/// `V` ([`Entry`]: f32 unless a test asks for f64).
 #[derive(Clone, Debug, Default)]
-pub struct Csr {
+pub struct Csr<V = f32> {
     pub n: usize,
     pub row_ptr: Vec<usize>,
     /// Column indices, u32: 4 bytes less per entry to store and stream
     /// than usize (the SpMV and IC(0) sweeps are memory-bound).
     pub col: Vec<u32>,
-    pub val: Vec<f64>,
+    pub val: Vec<V>,
 }
 
-impl Csr {
+impl<V: Entry> Csr<V> {
     /// y = A x, rows in parallel.
     pub fn spmv(&self, x: &[f64], y: &mut [f64]) {
         use rayon::prelude::*;
@@ -67,10 +111,10 @@ impl Csr {
     pub fn diag(&self, i: usize) -> f64 {
         let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
         if a < b && self.col[a] == i as u32 {
-            return self.val[a];
+            return self.val[a].into();
         }
         match self.col[a..b].binary_search(&(i as u32)) {
-            Ok(k) => self.val[a + k],
+            Ok(k) => self.val[a + k].into(),
             Err(_) => 0.0,
         }
     }
@@ -181,7 +225,7 @@ impl LinearSolver {
     }
 
     /// Solves A x = b; `x` holds the warm start on entry.
-    pub fn solve(&mut self, a: &Csr, b: &[f64], x: &mut [f64]) -> SolveStats {
+    pub fn solve<V: Entry>(&mut self, a: &Csr<V>, b: &[f64], x: &mut [f64]) -> SolveStats {
         let stop = Stop {
             tol: self.tolerance,
             max_iter: self

@@ -4,7 +4,7 @@
 //! previous pressure.
 
 use super::coarse::Coarse;
-use super::{row_dot, Csr, SolveStats, Stop};
+use super::{row_dot, Csr, Entry, SolveStats, Stop};
 use crate::par;
 
 /// Preconditioner choice.
@@ -59,7 +59,7 @@ impl Ic0 {
     /// PPE matrix is an M-matrix, where IC(0) exists, so it should not trigger).
     /// A must have a symmetric pattern, sorted rows and every diagonal entry
     /// (the PPE assembly guarantees all three; tests/ppe.rs checks them).
-    pub fn factor(&mut self, a: &Csr) {
+    pub fn factor<V: Entry>(&mut self, a: &Csr<V>) {
         let n = a.n;
         let nnz = a.nnz();
         assert!(
@@ -100,14 +100,15 @@ impl Ic0 {
                     let m = self.slot[a.col[q] as usize] as usize;
                     s += self.val[m] as f64 * self.val[q] as f64;
                 }
-                self.val[kk] = ((a.val[kk] - s) / self.val[kd] as f64) as f32;
+                self.val[kk] = ((a.val[kk].into() - s) / self.val[kd] as f64) as f32;
             }
             let mut s = 0.0f64;
             for q in ra..rd {
                 s += self.val[q] as f64 * self.val[q] as f64;
             }
-            let d = a.val[rd] - s;
-            self.val[rd] = if d > 0.0 { d.sqrt() } else { a.val[rd].sqrt() } as f32;
+            let ad: f64 = a.val[rd].into();
+            let d = ad - s;
+            self.val[rd] = if d > 0.0 { d.sqrt() } else { ad.sqrt() } as f32;
             for kk in ra..=rd {
                 self.slot[a.col[kk] as usize] = zero as u32;
             }
@@ -131,7 +132,7 @@ impl Ic0 {
 
     /// z = (L L^T)^{-1} r: forward then backward substitution, both gathering
     /// along the rows of A (the matrix this was factored from).
-    pub fn apply(&self, a: &Csr, r: &[f64], z: &mut [f64]) {
+    pub fn apply<V: Entry>(&self, a: &Csr<V>, r: &[f64], z: &mut [f64]) {
         let n = r.len();
         for i in 0..n {
             let (ra, rd) = (a.row_ptr[i], self.diag[i] as usize);
@@ -147,7 +148,7 @@ impl Ic0 {
 
     /// L_ij for j <= i as (j, value) pairs of row i.
     #[cfg(test)]
-    fn lower_row(&self, a: &Csr, i: usize) -> Vec<(usize, f64)> {
+    fn lower_row<V: Entry>(&self, a: &Csr<V>, i: usize) -> Vec<(usize, f64)> {
         (a.row_ptr[i]..=self.diag[i] as usize)
             .map(|k| (a.col[k] as usize, self.val[k] as f64))
             .collect()
@@ -155,8 +156,8 @@ impl Ic0 {
 }
 
 /// Solves A x = b to ||r|| <= tol ||b||, starting from `x`.
-pub fn solve(
-    a: &Csr,
+pub fn solve<V: Entry>(
+    a: &Csr<V>,
     b: &[f64],
     x: &mut [f64],
     precond: Precond,
@@ -225,7 +226,7 @@ pub fn solve(
     }
 }
 
-fn apply(precond: Precond, a: &Csr, coarse: &mut Coarse, w: &mut Workspace) {
+fn apply<V: Entry>(precond: Precond, a: &Csr<V>, coarse: &mut Coarse, w: &mut Workspace) {
     match precond {
         Precond::Jacobi => {
             w.z.iter_mut()
@@ -248,7 +249,7 @@ mod tests {
     /// A shifted 2-D Laplacian with 8 neighbours per node on an nx x ny grid,
     /// nodes numbered by a seeded random permutation (so that the rows of L
     /// have every kind of pattern), as CSR with sorted columns.
-    fn matrix(nx: usize, ny: usize, seed: u64) -> Csr {
+    fn matrix(nx: usize, ny: usize, seed: u64) -> Csr<f64> {
         let n = nx * ny;
         let mut perm: Vec<usize> = (0..n).collect();
         let mut rng = SplitMix64(seed);
@@ -299,7 +300,7 @@ mod tests {
 
     /// The textbook IC(0) on A's lower pattern, entry by entry from a map,
     /// with the sums in increasing column order.
-    fn reference(a: &Csr) -> Vec<std::collections::BTreeMap<usize, f64>> {
+    fn reference(a: &Csr<f64>) -> Vec<std::collections::BTreeMap<usize, f64>> {
         let n = a.n;
         let mut l: Vec<std::collections::BTreeMap<usize, f64>> = vec![Default::default(); n];
         for i in 0..n {

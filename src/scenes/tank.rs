@@ -17,7 +17,7 @@ use crate::operators::GradientForm;
 use crate::operators::{self, Geometry};
 use crate::particles::{Flag, Kind, Particles};
 use crate::plot::{self, Scatter};
-use crate::ppe::{Assembly, PpeInputs};
+use crate::ppe::{Assembly, Entry, PpeInputs};
 use crate::run::{drive, RunContext, RunOutput};
 use crate::solver::{Params, Solver, RHO};
 
@@ -482,6 +482,15 @@ pub fn example_ppe_at(
     h_over_l0: f64,
     sorted_rows: bool,
 ) -> (Assembly, Vec<crate::math::Vec2>, f64) {
+    example_ppe_of(h_over_l0, sorted_rows)
+}
+
+/// [`example_ppe_at`] with matrix entries of type `V` (f64: the unrounded
+/// matrix, for measuring what the solver's f32 entries cost).
+pub fn example_ppe_of<V: Entry>(
+    h_over_l0: f64,
+    sorted_rows: bool,
+) -> (Assembly<V>, Vec<crate::math::Vec2>, f64) {
     let c = TankConfig {
         h_over_l0,
         ..TankConfig::default()
