@@ -46,7 +46,10 @@ impl Kernel for Wendland {
         if r >= re {
             return 0.0;
         }
-        let q = r / re;
+        // r * (1/re), not r / re: 1/re is the same for a whole loop over
+        // neighbours, so the compiler hoists it and each pair costs a
+        // multiplication instead of a division.
+        let q = r * (1.0 / re);
         let a = 1.0 - q;
         (1.0 + 4.0 * q) * a * a * a * a
     }
@@ -60,7 +63,7 @@ impl Kernel for CubicSpline {
     const NAME: &'static str = "bspline";
     #[inline(always)]
     fn w(r: Real, re: Real) -> Real {
-        let q = 2.0 * r / re;
+        let q = r * (2.0 / re);
         if q >= 2.0 {
             0.0
         } else if q >= 1.0 {
