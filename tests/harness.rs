@@ -218,3 +218,28 @@ fn slurm_writes_a_job_array_script() {
     assert!(script.contains("--shard ${SLURM_ARRAY_TASK_ID}/3"));
     assert!(String::from_utf8_lossy(&st.stdout).contains("sbatch"));
 }
+
+#[test]
+fn a_scaling_point_keeps_its_fastest_repeat() {
+    use mpsbench::config::RunConfig;
+    use mpsbench::harness::scaling;
+    let cfg = RunConfig::load(Path::new("benchmarks/tank.toml"), None, &[]).unwrap();
+    let cfg = scaling::at_resolution(&cfg, 12.0);
+    let p = scaling::measure_best(&cfg, 1, 3, 3, 0);
+    // The same deterministic work three times: the same steps and
+    // iterations whichever repeat is kept, and the kept one is the fastest.
+    let one = scaling::measure(&cfg, 1, 3, 0);
+    assert_eq!(p.steps, 3);
+    assert_eq!(
+        (p.particles, p.ppe_iterations_mean),
+        (one.particles, one.ppe_iterations_mean)
+    );
+    assert_eq!(p.cpu_seconds_repeats.len(), 3);
+    let fastest = p
+        .cpu_seconds_repeats
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(p.cpu_seconds, fastest);
+    assert!(p.cpu_seconds > 0.0);
+}

@@ -34,7 +34,10 @@ pub struct Point {
     pub threads: usize,
     /// Timed steps (after the warm-up).
     pub steps: usize,
+    /// CPU seconds of the timed steps: the fastest of `cpu_seconds_repeats`.
     pub cpu_seconds: f64,
+    /// CPU seconds of each repeat of the point ([`measure_best`]).
+    pub cpu_seconds_repeats: Vec<f64>,
     pub wall_seconds: f64,
     pub dt_mean: f64,
     pub ppe_iterations_mean: f64,
@@ -109,6 +112,31 @@ pub fn at_resolution(cfg: &RunConfig, h_over_l0: f64) -> RunConfig {
         }
     }
     c
+}
+
+/// Measures one point `repeats` times from a fresh solver (the same work
+/// each time: the run is deterministic) and keeps the fastest, with every
+/// repeat's CPU seconds in `cpu_seconds_repeats`. On a shared machine other
+/// jobs only ever add time, so the fastest repeat is the best estimate of
+/// the point's own cost; one repeat is what [`measure`] gives.
+pub fn measure_best(
+    cfg: &RunConfig,
+    warmup: usize,
+    steps: usize,
+    repeats: usize,
+    rss_start: u64,
+) -> Point {
+    let mut best = measure(cfg, warmup, steps, rss_start);
+    let mut all = vec![best.cpu_seconds];
+    for _ in 1..repeats {
+        let p = measure(cfg, warmup, steps, rss_start);
+        all.push(p.cpu_seconds);
+        if p.cpu_seconds < best.cpu_seconds {
+            best = p;
+        }
+    }
+    best.cpu_seconds_repeats = all;
+    best
 }
 
 /// Measures one point: `warmup` untimed steps, then `steps` timed ones, on
@@ -189,6 +217,7 @@ fn time_steps<K: Kernel, Gr: GradientForm, D: Domain>(
         threads: rayon::current_num_threads(),
         steps: done,
         cpu_seconds: cpu,
+        cpu_seconds_repeats: vec![cpu],
         wall_seconds: wall,
         dt_mean: dt / n,
         ppe_iterations_mean: it as f64 / n,
