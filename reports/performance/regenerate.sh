@@ -3,7 +3,7 @@
 # scenes, the dam-break comparison runs at H/l0 = 50 and 100 (default
 # physics, 1 and 2 threads) and the PPE tolerance study.
 # Usage (from the repo root):
-#   reports/performance/regenerate.sh          # full ladder up to 10^6 particles (4.6 min on 2 cores, 2026-12-14)
+#   reports/performance/regenerate.sh          # full ladder up to 10^6 particles (TIME on 2 cores, 2026-12-14)
 #   QUICK=1 reports/performance/regenerate.sh  # ladder up to ~10^5 particles (a few minutes)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -21,19 +21,25 @@ if [ -n "${QUICK:-}" ]; then
 else
     TANK_H=30,70,140,300,700,1000; DAM_H=30,70,140,300,700,1400; BUDGET=5e6
 fi
+# Each point is measured three times from a fresh solver and the fastest
+# kept: other jobs on a shared machine only ever add time.
 "$B" scaling benchmarks/tank.toml --out "$OUT/scaling_tank" \
-    --h-over-l0 $TANK_H --budget $BUDGET --note "$NOTE"
+    --h-over-l0 $TANK_H --budget $BUDGET --repeats 3 --note "$NOTE"
 "$B" scaling benchmarks/dam_break.toml --out "$OUT/scaling_dam_break" \
-    --h-over-l0 $DAM_H --budget $BUDGET --note "$NOTE"
+    --h-over-l0 $DAM_H --budget $BUDGET --repeats 3 --note "$NOTE"
 
 # 2. Comparison runs: the whole dam break (t_end = 0.3 s, T = 5.5) at
 # H/l0 = 50 and 100 (a/l0 = 25, 50), default variant.
 R=$OUT/runs
 mkdir -p "$R"
-for a in 25 50; do
-    "$B" run benchmarks/dam_break.toml --set a_over_l0=$a --threads 1 --out "$R/dam_break_a${a}_t1"
+# The H/l0 = 100 runs three times each (suffixes _2, _3: the same
+# results, other CPU times), interleaved, for the spread of the machine.
+"$B" run benchmarks/dam_break.toml --set a_over_l0=25 --threads 1 --out "$R/dam_break_a25_t1"
+for k in "" _2 _3; do
+    for t in 1 2; do
+        "$B" run benchmarks/dam_break.toml --set a_over_l0=50 --threads $t --out "$R/dam_break_a50_t$t$k"
+    done
 done
-"$B" run benchmarks/dam_break.toml --set a_over_l0=50 --threads 2 --out "$R/dam_break_a50_t2"
 
 # 3. PPE tolerance against the pressure error it leaves: the tank (pressure
 # error against hydrostatics) and the dam break at H/l0 = 50.
@@ -48,7 +54,7 @@ KEYS=particles,fluid_particles,threads,steps,courant_max,cpu_seconds,wall_second
     echo
     echo "$NOTE"
     echo
-    "$B" table "$R"/dam_break_a25_t1 "$R"/dam_break_a50_t1 "$R"/dam_break_a50_t2 --keys $KEYS
+    "$B" table "$R"/dam_break_a25_t1 "$R"/dam_break_a50_t1* "$R"/dam_break_a50_t2* --keys $KEYS
     echo
     echo "# PPE tolerance study"
     echo

@@ -66,26 +66,38 @@ pub fn write(dir: &Path, points: &[(Point, f64)], header: &str) -> Result<String
             .collect();
         let slope = loglog_slope(&xy, 1e4, 1.1e6);
         let slope_all = loglog_slope(&xy, 0.0, f64::MAX);
+        // The same points (10^4 <= N <= 10^6, N of all particles) against
+        // their fluid particles: the wall and dummy particles cost little
+        // (no PPE row, no predictor), and their share falls as N grows.
+        let fluid: Vec<(f64, f64)> = ps
+            .iter()
+            .filter(|(p, _)| (1e4..=1.1e6).contains(&(p.particles as f64)))
+            .map(|(p, _)| (p.fluid_particles as f64, p.cpu_per_step()))
+            .collect();
+        let slope_fluid = loglog_slope(&fluid, 0.0, f64::MAX);
         lines.push((
             scene.to_string(),
             xy.iter().map(|(x, y)| (x.log10(), y.log10())).collect(),
         ));
         md.push_str(&format!(
-            "\n## {scene}\n\nLog-log slope of CPU seconds per step against N: **{}** for 10^4 <= N <= 10^6, {} over all points.\n\n\
-             | H/l0 | N (all) | N fluid | threads | timed steps | CPU ms / step | particle-steps / CPU-s | CPU-ms / particle / unit t sqrt(g/H) | PPE it | Courant max | peak RSS MiB | RSS above start, B / particle |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "\n## {scene}\n\nLog-log slope of CPU seconds per step against N: **{}** for 10^4 <= N <= 10^6, {} over all points; \
+             {} against the fluid particles of the points with 10^4 <= N <= 10^6.\n\n\
+             | H/l0 | N (all) | N fluid | threads | timed steps | CPU ms / step | repeats: slowest / fastest | particle-steps / CPU-s | CPU-ms / particle / unit t sqrt(g/H) | PPE it | Courant max | peak RSS MiB | RSS above start, B / particle |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
             slope.map(|s| format!("{s:.3}")).unwrap_or("n/a".into()),
             slope_all.map(|s| format!("{s:.3}")).unwrap_or("n/a".into()),
+            slope_fluid.map(|s| format!("{s:.3}")).unwrap_or("n/a".into()),
         ));
         for (p, h) in &ps {
             md.push_str(&format!(
-                "| {} | {} | {} | {} | {} | {:.2} | {:.3e} | {:.3} | {:.1} | {:.3} | {:.1} | {:.0} |\n",
+                "| {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.3e} | {:.3} | {:.1} | {:.3} | {:.1} | {:.0} |\n",
                 p.h_over_l0,
                 p.particles,
                 p.fluid_particles,
                 p.threads,
                 p.steps,
                 1e3 * p.cpu_per_step(),
+                p.cpu_seconds_repeats.iter().copied().fold(0.0, f64::max) / p.cpu_seconds.max(1e-12),
                 p.particle_steps_per_cpu_second(),
                 p.cpu_ms_per_particle_per_unit_time(*h),
                 p.ppe_iterations_mean,
