@@ -118,7 +118,12 @@ pub fn at_resolution(cfg: &RunConfig, h_over_l0: f64) -> RunConfig {
 /// each time: the run is deterministic) and keeps the fastest, with every
 /// repeat's CPU seconds in `cpu_seconds_repeats`. On a shared machine other
 /// jobs only ever add time, so the fastest repeat is the best estimate of
-/// the point's own cost; one repeat is what [`measure`] gives.
+/// the point's own cost; one repeat is what [`measure`] gives. The peak
+/// resident set is the first repeat's: later ones build their solver
+/// while the allocator still holds the freed buffers of the last, which
+/// raised the peak by 200-240 bytes per particle at 1.3-2.2e4 particles
+/// (measured: the dam break at 1.3e4, 959 against 725-752 in one-repeat
+/// runs).
 pub fn measure_best(
     cfg: &RunConfig,
     warmup: usize,
@@ -126,8 +131,10 @@ pub fn measure_best(
     repeats: usize,
     rss_start: u64,
 ) -> Point {
-    let mut best = measure(cfg, warmup, steps, rss_start);
-    let mut all = vec![best.cpu_seconds];
+    let first = measure(cfg, warmup, steps, rss_start);
+    let (peak, above) = (first.peak_rss_bytes, first.peak_rss_above_start_bytes);
+    let mut all = vec![first.cpu_seconds];
+    let mut best = first;
     for _ in 1..repeats {
         let p = measure(cfg, warmup, steps, rss_start);
         all.push(p.cpu_seconds);
@@ -136,6 +143,8 @@ pub fn measure_best(
         }
     }
     best.cpu_seconds_repeats = all;
+    best.peak_rss_bytes = peak;
+    best.peak_rss_above_start_bytes = above;
     best
 }
 
