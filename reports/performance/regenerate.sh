@@ -3,7 +3,7 @@
 # scenes, the dam-break comparison runs at H/l0 = 50 and 100 (default
 # physics, 1 and 2 threads) and the PPE tolerance study.
 # Usage (from the repo root):
-#   reports/performance/regenerate.sh          # full ladder up to 10^6 particles (TIME on 2 cores, 2026-12-14)
+#   reports/performance/regenerate.sh          # full ladder up to 10^6 particles (8.6 min on 2 cores, 2026-12-14)
 #   QUICK=1 reports/performance/regenerate.sh  # ladder up to ~10^5 particles (a few minutes)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
