@@ -186,8 +186,9 @@ pub struct Variant {
     pub solver: SolverKind,
     /// Relative residual tolerance ||r|| <= tolerance ||b|| of the iterative solvers,
     /// on the matrix with f32 entries (`ppe::Entry`): on the unrounded one the
-    /// rounding alone leaves about 2e-7 (measured, tests/ppe.rs), so tighter
-    /// tolerances approach the rounded matrix's solution, not the f64 one.
+    /// rounding alone leaves 1e-7 to 3e-7 (measured on an example PPE,
+    /// `ppe::Entry`), so tighter tolerances approach the rounded matrix's
+    /// solution, not the f64 one.
     pub tolerance: f64,
     /// jacobi_two_level, iccg_two_level: side of the aggregation cells of
     /// the coarse-grid correction, in units of l0 (raised to re_max where

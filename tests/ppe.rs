@@ -202,19 +202,16 @@ fn jacobi_two_level_does_not_depend_on_the_thread_count() {
 fn f32_entries_cost_less_than_the_default_tolerance() {
     // The solver stores A in f32 (`ppe::Entry`). The exact solution of the
     // rounded matrix, x32, leaves a residual on the unrounded (f64) one of
-    // at most 2^-24 ||A|| ||x32|| (measured here: 0.17 of the default
-    // tolerance 1e-6). Below half the tolerance, a solve that stops at the
-    // tolerance on the rounded matrix is within 1.5x of it on the
-    // unrounded one; and x32 has to be nearer the exact solution than the
-    // default solver leaves it at that tolerance from zero (measured: a
-    // quarter as far). Then the rounding acts as a tolerance tighter than
-    // the default, and the tolerance study (reports/performance/
-    // tolerance.md) still describes the solver.
+    // at most 2^-24 ||A|| ||x32|| (measured at H/l0 = 20 / 40 / 80: 0.33 /
+    // 0.17 / 0.29 of the default tolerance 1e-6). Below half the
+    // tolerance, a solve that stops at the tolerance on the rounded matrix
+    // is within 1.5x of it on the unrounded one; and x32 has to be nearer
+    // the exact solution than the default solver leaves it at that
+    // tolerance from zero (measured: 0.57 / 0.25 / 0.29 as far). Then the
+    // rounding acts as a tolerance tighter than the default, and the
+    // tolerance study (reports/performance/tolerance.md) still describes
+    // the solver.
     let d = Variant::default();
-    let (a64, at, l0) = example_ppe_of::<f64>(40.0, true);
-    let (a32, _, _) = example_ppe_of::<f32>(40.0, true);
-    let b = &a64.rhs;
-    assert_eq!(b, &a32.rhs);
     fn direct<V: Entry>(m: &Csr<V>, b: &[f64]) -> Vec<f64> {
         let mut x = vec![0.0; m.n];
         let st = LinearSolver::new(SolverKind::Direct, 0.0, None).solve(m, b, &mut x);
@@ -222,24 +219,30 @@ fn f32_entries_cost_less_than_the_default_tolerance() {
         x
     }
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let (exact, x32) = (direct(&a64.matrix, b), direct(&a32.matrix, b));
-    let mut ax = vec![0.0; b.len()];
-    a64.matrix.spmv(&x32, &mut ax);
-    let r: Vec<f64> = b.iter().zip(&ax).map(|(b, ax)| b - ax).collect();
-    let residual = norm(&r) / norm(b);
-    assert!(
-        residual > 0.0 && residual < 0.5 * d.tolerance,
-        "x32's residual on the f64 matrix: {residual:e}"
-    );
-    let scale = max_abs(&exact);
-    let rounding = max_diff(&x32, &exact) / scale;
-    let mut s = LinearSolver::new(d.solver, d.tolerance, None);
-    s.aggregate(at.iter().copied(), d.coarse_cell * l0);
-    let mut x = vec![0.0; a32.matrix.n];
-    assert!(s.solve(&a32.matrix, b, &mut x).converged);
-    let tolerance = max_diff(&x, &exact) / scale;
-    assert!(
-        rounding < tolerance,
-        "rounding {rounding:e} against the tolerance's {tolerance:e}, relative to max |P|"
-    );
+    for h in [20.0, 40.0, 80.0] {
+        let (a64, at, l0) = example_ppe_of::<f64>(h, true);
+        let (a32, _, _) = example_ppe_of::<f32>(h, true);
+        let b = &a64.rhs;
+        assert_eq!(b, &a32.rhs);
+        let (exact, x32) = (direct(&a64.matrix, b), direct(&a32.matrix, b));
+        let mut ax = vec![0.0; b.len()];
+        a64.matrix.spmv(&x32, &mut ax);
+        let r: Vec<f64> = b.iter().zip(&ax).map(|(b, ax)| b - ax).collect();
+        let residual = norm(&r) / norm(b);
+        assert!(
+            residual > 0.0 && residual < 0.5 * d.tolerance,
+            "H/l0 = {h}: x32's residual on the f64 matrix: {residual:e}"
+        );
+        let scale = max_abs(&exact);
+        let rounding = max_diff(&x32, &exact) / scale;
+        let mut s = LinearSolver::new(d.solver, d.tolerance, None);
+        s.aggregate(at.iter().copied(), d.coarse_cell * l0);
+        let mut x = vec![0.0; a32.matrix.n];
+        assert!(s.solve(&a32.matrix, b, &mut x).converged);
+        let solve_error = max_diff(&x, &exact) / scale;
+        assert!(
+            rounding < solve_error,
+            "H/l0 = {h}: rounding {rounding:e} against a default solve's {solve_error:e}, relative to max |P|"
+        );
+    }
 }

@@ -8,7 +8,10 @@
 //! cost per step at the start of the run (for the dam break the column has
 //! barely moved; the pressure solve is warm-started from the hydrostatic
 //! initial state). Points run in ascending N in one process, so the
-//! high-water mark of the resident set after a point is that point's peak.
+//! high-water mark of the resident set after a point's first measurement
+//! is that point's peak, as long as N grows from point to point by more
+//! than the extra the previous point's repeats left (about 1.3x; the
+//! ladders of `regenerate.sh` grow 3-5x).
 
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -54,6 +57,12 @@ impl Point {
     /// CPU seconds per step.
     pub fn cpu_per_step(&self) -> f64 {
         self.cpu_seconds / self.steps.max(1) as f64
+    }
+
+    /// The slowest repeat's CPU seconds over the fastest's (1 with one).
+    pub fn repeat_spread(&self) -> f64 {
+        let slowest = self.cpu_seconds_repeats.iter().copied().fold(0.0, f64::max);
+        slowest / self.cpu_seconds.max(1e-12)
     }
 
     /// Particle-steps (all particles) per CPU-second.
@@ -116,7 +125,8 @@ pub fn at_resolution(cfg: &RunConfig, h_over_l0: f64) -> RunConfig {
 
 /// Measures one point `repeats` times from a fresh solver (the same work
 /// each time: the run is deterministic) and keeps the fastest, with every
-/// repeat's CPU seconds in `cpu_seconds_repeats`. On a shared machine other
+/// repeat's CPU seconds in `cpu_seconds_repeats` (at least one measurement,
+/// whatever `repeats` says). On a shared machine other
 /// jobs only ever add time, so the fastest repeat is the best estimate of
 /// the point's own cost; one repeat is what [`measure`] gives. The peak
 /// resident set is the first repeat's: later ones build their solver

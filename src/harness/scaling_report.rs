@@ -10,6 +10,10 @@ use super::scaling::{loglog_slope, Point};
 use crate::output::OutputError;
 use crate::plot;
 
+/// The range of N (all particles) the headline slopes are fitted over:
+/// 10^4 to 10^6, with room for the ladder's top point (1.01e6 particles).
+const FIT: (f64, f64) = (1e4, 1.1e6);
+
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Io {
         path: path.to_path_buf(),
@@ -64,14 +68,14 @@ pub fn write(dir: &Path, points: &[(Point, f64)], header: &str) -> Result<String
             .iter()
             .map(|(p, _)| (p.particles as f64, p.cpu_per_step()))
             .collect();
-        let slope = loglog_slope(&xy, 1e4, 1.1e6);
+        let slope = loglog_slope(&xy, FIT.0, FIT.1);
         let slope_all = loglog_slope(&xy, 0.0, f64::MAX);
         // The same points (10^4 <= N <= 10^6, N of all particles) against
         // their fluid particles: the wall and dummy particles cost little
         // (no PPE row, no predictor), and their share falls as N grows.
         let fluid: Vec<(f64, f64)> = ps
             .iter()
-            .filter(|(p, _)| (1e4..=1.1e6).contains(&(p.particles as f64)))
+            .filter(|(p, _)| (FIT.0..=FIT.1).contains(&(p.particles as f64)))
             .map(|(p, _)| (p.fluid_particles as f64, p.cpu_per_step()))
             .collect();
         let slope_fluid = loglog_slope(&fluid, 0.0, f64::MAX);
@@ -97,7 +101,7 @@ pub fn write(dir: &Path, points: &[(Point, f64)], header: &str) -> Result<String
                 p.threads,
                 p.steps,
                 1e3 * p.cpu_per_step(),
-                p.cpu_seconds_repeats.iter().copied().fold(0.0, f64::max) / p.cpu_seconds.max(1e-12),
+                p.repeat_spread(),
                 p.particle_steps_per_cpu_second(),
                 p.cpu_ms_per_particle_per_unit_time(*h),
                 p.ppe_iterations_mean,

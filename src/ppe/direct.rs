@@ -17,7 +17,7 @@ pub fn solve<V: Entry>(a: &Csr<V>, b: &[f64], x: &mut [f64]) -> Result<(), Direc
     // copy of f32 entries) is cheap here.
     let col: Vec<usize> = a.col.iter().map(|&c| c as usize).collect();
     let symbolic = SymbolicSparseColMatRef::new_checked(a.n, a.n, &a.row_ptr, None, &col);
-    let val = V::as_f64(&a.val);
+    let val = V::to_f64(&a.val);
     let mat = SparseColMatRef::new(symbolic, &val);
     let llt = mat
         .sp_cholesky(Side::Lower)

@@ -8,7 +8,8 @@
 //! sized by a count pass, which a plain triple allows without copies, (b) the
 //! hand-written PCG and IC(0) need nothing but slices, (c) the matrix is
 //! symmetric, so the same arrays *are* its CSC form for faer's sparse
-//! Cholesky (`direct`, which copies only the f32 entries to f64), and (d)
+//! Cholesky (`direct`, which copies the entries to f64 and the columns to
+//! usize), and (d)
 //! the entries are f32 ([`Entry`]), which sprs would store but not multiply
 //! into f64 vectors. sprs would add a second representation and a
 //! conversion per step for no gain.
@@ -35,23 +36,30 @@ use crate::math::Vec2;
 /// scaling`): 5.1e4 particles 0.153-0.161 -> 0.127-0.129 CPU-s per step,
 /// 2.6e5 particles 1.01-1.32 -> 0.82-0.85, 770 -> 663 bytes per particle;
 /// the same iterations. Rounding A to f32 changes each entry by at most
-/// 2^-24 of itself; the exact solution of the rounded matrix leaves a
-/// residual of 0.17 of the default tolerance on the unrounded one and lies
-/// a quarter as far from its solution as a default solve does
-/// (tests/ppe.rs). The rounded A is symmetric as stored, so CG and the
-/// preconditioners see an SPD matrix as before.
+/// 2^-24 of itself. On the example PPE of `scenes::tank` (still tank,
+/// fluid displaced by 5 % of l0, H/l0 = 20-160) the exact solution of the
+/// rounded matrix leaves a residual of 0.11-0.33 of the default tolerance
+/// on the unrounded one and lies 0.05-0.57 as far from its solution as a
+/// default solve does (tests/ppe.rs checks H/l0 = 20, 40, 80). The
+/// rounded A stays symmetric (both entries of a pair round the same f64)
+/// and positive definite: the rounding moves its eigenvalues by at most
+/// 2^-23 of the largest diagonal (the largest row sum of the errors), far
+/// below the compressibility term alpha_c/dt^2 that every diagonal holds;
+/// with `compressibility = 0` the margin is the smallest eigenvalue of the
+/// Dirichlet problem, about (l0/H)^2 of the diagonal, above that bound up
+/// to H/l0 of about 3000.
 pub trait Entry: Copy + Default + Into<f64> + Send + Sync + std::fmt::Debug + 'static {
     /// The entry nearest to `v`.
     fn from_f64(v: f64) -> Self;
-    /// The entries in f64: borrowed when they are f64, else converted.
-    fn as_f64(v: &[Self]) -> std::borrow::Cow<'_, [f64]>;
+    /// The entries in f64: borrowed when they are f64, else a converted copy.
+    fn to_f64(v: &[Self]) -> std::borrow::Cow<'_, [f64]>;
 }
 
 impl Entry for f32 {
     fn from_f64(v: f64) -> Self {
         v as f32
     }
-    fn as_f64(v: &[Self]) -> std::borrow::Cow<'_, [f64]> {
+    fn to_f64(v: &[Self]) -> std::borrow::Cow<'_, [f64]> {
         v.iter().map(|&x| x as f64).collect()
     }
 }
@@ -60,7 +68,7 @@ impl Entry for f64 {
     fn from_f64(v: f64) -> Self {
         v
     }
-    fn as_f64(v: &[Self]) -> std::borrow::Cow<'_, [f64]> {
+    fn to_f64(v: &[Self]) -> std::borrow::Cow<'_, [f64]> {
         std::borrow::Cow::Borrowed(v)
     }
 }

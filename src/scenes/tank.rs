@@ -477,7 +477,8 @@ pub fn example_ppe(h_over_l0: f64) -> Assembly {
 }
 
 /// [`example_ppe`] with the positions of its unknowns (row order) and l0;
-/// rows sorted or diagonal first ([`Assembly::sorted_rows`]).
+/// rows sorted or diagonal first ([`Assembly::sorted_rows`]). The
+/// solver's f32 entries, so that callers need not name the entry type.
 pub fn example_ppe_at(
     h_over_l0: f64,
     sorted_rows: bool,
