@@ -445,13 +445,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             p.pressure[i as usize] = v;
         }
         // 9. Correction: u' = -(dt/rho) grad P, u += u', r += dt u'.
-        let wall = self.wall_contact.as_ref();
-        let prox = ProximityOut {
-            flag: &p.flag,
-            near: &mut self.near,
-            interior: &mut self.interior,
-        };
-        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, wall, &mut self.acc, prox);
+        self.gradient_into_acc(g);
+        let p = &mut self.particles;
         // The largest move |dt u'| decides whether the list built at r*
         // still holds every pair within re_max at the new positions.
         let moved = p
@@ -479,6 +474,26 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         let verdict = self.finish_step(dt, stats, nu_count, clamped, collisions);
         self.times.lap(Phase::Diagnostics, &mut lap);
         verdict
+    }
+
+    /// <grad P> of the current pressures at the current positions into
+    /// `acc`, and the pass's proximity results (nearest neighbour, interior
+    /// set) into `near` and `interior`: the correction of both pressure
+    /// models.
+    fn gradient_into_acc(&mut self, g: Vec2) {
+        let p = &self.particles;
+        let geo = Geometry {
+            pos: &p.pos,
+            kind: &p.kind,
+            nbr: &self.nbr,
+        };
+        let prox = ProximityOut {
+            flag: &p.flag,
+            near: &mut self.near,
+            interior: &mut self.interior,
+        };
+        let wall = self.wall_contact.as_ref();
+        pressure_gradient::<K, G>(geo, &p.pressure, &self.params, g, wall, &mut self.acc, prox);
     }
 
     /// Neighbour lists at the current positions (timed as neighbours), the

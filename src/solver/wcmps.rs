@@ -23,7 +23,7 @@
 //! variants/wcmps.toml is the baseline; variants/wcmps_av.toml sets 0.02).
 //! It is not part of §5 [PROJ; UNVERIFIED whether the paper used one].
 
-use super::{collide, pressure_gradient, Params, ProximityOut, Solver, RHO};
+use super::{collide, Params, Solver, RHO};
 use crate::boundary::Domain;
 use crate::config::{NegativePressure, Variant};
 use crate::diagnostics::Divergence;
@@ -156,13 +156,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         // r += dt u^{k+1}; inflow particles move with their prescribed U_in.
         // (The gradient pass's proximity results are of r^k; WC-MPS
         // measures again after the move, see `Solver::measure`.)
-        let wall = self.wall_contact.as_ref();
-        let prox = ProximityOut {
-            flag: &p.flag,
-            near: &mut self.near,
-            interior: &mut self.interior,
-        };
-        pressure_gradient::<K, G>(geo, &p.pressure, prm, g, wall, &mut self.acc, prox);
+        self.gradient_into_acc(g);
+        let (prm, p) = (&self.params, &mut self.particles);
         p.vel
             .par_iter_mut()
             .zip(p.pos.par_iter_mut())
