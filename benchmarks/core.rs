@@ -18,7 +18,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use mpsbench::config::SolverKind;
 use mpsbench::neighbors::{CellList, NeighborList};
-use mpsbench::ppe::LinearSolver;
+use mpsbench::ppe::{LinearSolver, Rows};
 use mpsbench::scenes::tank::{build, example_ppe_at, TankConfig};
 
 const SIZES: [f64; 3] = [40.0, 80.0, 160.0];
@@ -58,8 +58,10 @@ fn ppe_solve(c: &mut Criterion) {
     let mut g = c.benchmark_group("ppe_solve");
     g.sample_size(10);
     for h in SIZES {
-        let (asm, at, l0) = example_ppe_at(h, true);
-        let n = asm.matrix.n;
+        // Each solver gets A as it takes it in a run (`LinearSolver::rows`).
+        let (sorted, at, l0) = example_ppe_at(h, Rows::Sorted);
+        let (half, _, _) = example_ppe_at(h, Rows::Half);
+        let n = sorted.matrix.n;
         for kind in [
             SolverKind::JacobiCg,
             SolverKind::Iccg,
@@ -70,7 +72,11 @@ fn ppe_solve(c: &mut Criterion) {
             let mut solver = LinearSolver::new(kind, 1e-8, None);
             solver.aggregate(at.iter().copied(), 4.0 * l0);
             let mut x = vec![0.0; n];
-            g.bench_with_input(BenchmarkId::new(format!("{kind:?}"), n), &asm, |b, asm| {
+            let asm = match solver.rows() {
+                Rows::Sorted => &sorted,
+                Rows::Half => &half,
+            };
+            g.bench_with_input(BenchmarkId::new(format!("{kind:?}"), n), asm, |b, asm| {
                 b.iter(|| {
                     x.iter_mut().for_each(|v| *v = 0.0);
                     pool.install(|| solver.solve(&asm.matrix, &asm.rhs, &mut x).iterations)

@@ -113,11 +113,12 @@ fn phases(c: &mut Criterion) {
                 gravity: s.gravity(s.t),
                 wall_rhs: None,
             };
-            let mut asm: Assembly = Assembly::default();
+            let mut lin = LinearSolver::new(prm.solver, prm.tolerance, prm.max_iterations);
+            // A stored as the variant's solver takes it in a run.
+            let mut asm: Assembly = Assembly::new(lin.rows());
             g.bench_function(BenchmarkId::new(format!("{name}/ppe_assembly"), n), |b| {
                 b.iter(|| pool.install(|| asm.assemble::<Wendland>(geo, inputs)))
             });
-            let mut lin = LinearSolver::new(prm.solver, prm.tolerance, prm.max_iterations);
             lin.aggregate(
                 asm.particle_of.iter().map(|&i| p.pos[i as usize]),
                 prm.coarse_cell_size(),

@@ -206,7 +206,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     pub fn new(particles: Particles, params: Params, domain: D, limits: Limits) -> Self {
         let n = particles.len();
         let linear = LinearSolver::new(params.solver, params.tolerance, params.max_iterations);
-        let sorted_rows = linear.needs_sorted_rows();
+        let rows = linear.rows();
         let mut s = Solver {
             particles,
             params,
@@ -225,7 +225,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             acc: vec![[0.0; 2]; n],
             n_old: Vec::new(),
             div: Vec::new(),
-            asm: Assembly::new(sorted_rows),
+            asm: Assembly::new(rows),
             linear,
             x: Vec::new(),
             open: None,

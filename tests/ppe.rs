@@ -3,7 +3,8 @@
 //! particle configuration.
 
 use mpsbench::config::{SolverKind, Variant};
-use mpsbench::ppe::{Assembly, Csr, Entry, LinearSolver};
+use mpsbench::ppe::coarse::Coarse;
+use mpsbench::ppe::{Assembly, Csr, Entry, Layout, LinearSolver, Rows};
 use mpsbench::scenes::tank::{example_ppe, example_ppe_at, example_ppe_of};
 
 fn assembled() -> Assembly {
@@ -41,53 +42,103 @@ fn matrix_is_symmetric_with_sorted_rows() {
 }
 
 #[test]
-fn diagonal_first_rows_hold_the_sorted_rows_and_solve_alike() {
-    // The Jacobi solvers' rows (diagonal first, the rest in neighbour
-    // order) are the sorted rows permuted.
-    let (sorted, _, _) = example_ppe_at(16.0, true);
-    let (first, _, _) = example_ppe_at(16.0, false);
-    let (a, f) = (&sorted.matrix, &first.matrix);
-    assert_eq!(
-        (a.n, &a.row_ptr, &sorted.rhs),
-        (f.n, &f.row_ptr, &first.rhs)
-    );
-    let mut unsorted_rows = 0;
-    for i in 0..a.n {
-        let (s, e) = (a.row_ptr[i], a.row_ptr[i + 1]);
+fn half_rows_hold_the_sorted_rows_and_solve_alike() {
+    // The Jacobi solvers' rows (`Layout::Half`): diagonal first, then the
+    // entries of later rows of the row's chunk (each also standing for its
+    // mirror) and of rows in other chunks. Rebuilt into full rows, they
+    // are the sorted rows permuted. H/l0 = 80 (about 6 300 unknowns) makes
+    // two chunks.
+    let (sorted, at, l0) = example_ppe_at(80.0, Rows::Sorted);
+    let (half, _, _) = example_ppe_at(80.0, Rows::Half);
+    let (a, f) = (&sorted.matrix, &half.matrix);
+    assert_eq!((a.n, &sorted.rhs), (f.n, &half.rhs));
+    let Layout::Half { chunk } = f.layout else {
+        panic!("{:?}", f.layout)
+    };
+    assert!(a.n > chunk, "one chunk only: {} unknowns", a.n);
+    let mut rows: Vec<Vec<(u32, f32)>> = vec![Vec::new(); f.n];
+    let mut across = 0;
+    for i in 0..f.n {
+        let (s, e) = (f.row_ptr[i], f.row_ptr[i + 1]);
         assert_eq!(f.col[s], i as u32, "row {i}: diagonal not first");
-        let mut entries: Vec<(u32, f32)> = f.col[s..e]
-            .iter()
-            .copied()
-            .zip(f.val[s..e].iter().copied())
-            .collect();
-        unsorted_rows += entries.windows(2).any(|w| w[0].0 > w[1].0) as usize;
-        entries.sort_by_key(|e| e.0);
+        assert_eq!(f.diag(i), a.diag(i));
+        for k in s..e {
+            let (j, v) = (f.col[k] as usize, f.val[k]);
+            rows[i].push((j as u32, v));
+            if j == i {
+                continue;
+            }
+            if j / chunk == i / chunk {
+                assert!(j > i, "row {i} holds {j}, an earlier row of its chunk");
+                rows[j].push((i as u32, v));
+            } else {
+                across += 1;
+            }
+        }
+    }
+    for (i, row) in rows.iter_mut().enumerate() {
+        row.sort_by_key(|e| e.0);
+        let (s, e) = (a.row_ptr[i], a.row_ptr[i + 1]);
         let want: Vec<(u32, f32)> = a.col[s..e]
             .iter()
             .copied()
             .zip(a.val[s..e].iter().copied())
             .collect();
-        assert_eq!(entries, want, "row {i}");
-        assert_eq!(f.diag(i), a.diag(i));
+        assert_eq!(row, &want, "row {i}");
     }
+    assert!(across > 0, "no pair across chunks to test");
+    // Measured here: 14.7 of 27.4 entries a row (0.54; the pairs across
+    // the chunk boundary are stored in both rows).
     assert!(
-        unsorted_rows > 0,
-        "no row to test the diagonal-first form on"
+        (f.nnz() as f64) < 0.6 * a.nnz() as f64,
+        "{} of {} entries",
+        f.nnz(),
+        a.nnz()
     );
-    // Both forms give the Jacobi solvers the same solution: the rows differ
-    // in the order of their additions only, so the solutions agree to the
-    // solve tolerance (1e-10 on the residual of a well-conditioned system,
-    // see pcg_agrees_with_direct), not bit for bit.
+    // The product differs from the full one in the order of its additions
+    // only: agreement to a few roundings of the largest term.
+    let x: Vec<f64> = at.iter().map(|p| (p[0] / l0).sin() + p[1] / l0).collect();
+    let (mut ya, mut yf) = (vec![0.0; a.n], vec![0.0; a.n]);
+    a.spmv(&x, &mut ya);
+    f.spmv(&x, &mut yf);
+    let scale = (0..a.n).map(|i| a.diag(i) * x[i].abs()).fold(0.0, f64::max);
+    assert!(
+        max_diff(&ya, &yf) < 1e-13 * scale,
+        "{:e}",
+        max_diff(&ya, &yf) / scale
+    );
+    // The coarse matrix formed from either holds the same couplings, summed
+    // in another order: the same coarse correction to rounding (measured:
+    // identical here; leaving out the mirrored couplings gives 0.86).
+    let coarse_of = |m: &Csr| {
+        let mut c = Coarse::default();
+        c.aggregate(at.iter().copied(), 4.0 * l0);
+        assert!(c.factor(m));
+        c.solve_restricted(&sorted.rhs).unwrap();
+        c.correction().1.to_vec()
+    };
+    let (ea, ef) = (coarse_of(a), coarse_of(f));
+    assert!(max_diff(&ea, &ef) < 1e-9 * max_abs(&ea));
+    // Both forms give the Jacobi solvers the same solution to the solve
+    // tolerance (1e-10 on the residual of a well-conditioned system, see
+    // pcg_agrees_with_direct), not bit for bit, in about as many
+    // iterations.
     for kind in [SolverKind::JacobiCg, SolverKind::JacobiTwoLevel] {
         let solve = |m: &Csr| {
+            let mut s = LinearSolver::new(kind, 1e-10, None);
+            s.aggregate(at.iter().copied(), 4.0 * l0);
             let mut x = vec![0.0; m.n];
-            let st = LinearSolver::new(kind, 1e-10, None).solve(m, &sorted.rhs, &mut x);
+            let st = s.solve(m, &sorted.rhs, &mut x);
             assert!(st.converged, "{kind:?}: {st:?}");
-            x
+            (x, st.iterations)
         };
-        let (xs, xf) = (solve(a), solve(f));
+        let ((xs, is), (xf, itf)) = (solve(a), solve(f));
         let err = max_diff(&xs, &xf) / max_abs(&xs);
         assert!(err < 1e-6, "{kind:?}: {err:e}");
+        assert!(
+            is.abs_diff(itf) <= 1,
+            "{kind:?}: {is} against {itf} iterations"
+        );
     }
 }
 
@@ -139,7 +190,7 @@ fn two_level_agrees_with_direct() {
     // H/l0 = 40 (about 1 600 unknowns), a smooth solution P = 1 - y/H
     // (the kind of error the coarse correction is for), from zero and
     // from a warm start with a rough error.
-    let (asm, at, l0) = example_ppe_at(40.0, true);
+    let (asm, at, l0) = example_ppe_at(40.0, Rows::Sorted);
     let a = &asm.matrix;
     let h = 40.0 * l0;
     let want: Vec<f64> = at.iter().map(|p| 1.0 - p[1] / h).collect();
@@ -177,9 +228,9 @@ fn two_level_agrees_with_direct() {
 #[test]
 fn jacobi_two_level_does_not_depend_on_the_thread_count() {
     // Partial sums over chunks fixed by N alone, added in order: the same
-    // iterates, bit for bit, on one thread and on three. H/l0 = 80 (about
-    // 6 300 unknowns) makes more than one chunk.
-    let (asm, at, l0) = example_ppe_at(80.0, false);
+    // iterates, bit for bit, on one thread and on three. H/l0 = 160 (about
+    // 25 000 unknowns) makes several chunks of the half-stored matrix.
+    let (asm, at, l0) = example_ppe_at(160.0, Rows::Half);
     let solve = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -220,8 +271,11 @@ fn f32_entries_cost_less_than_the_default_tolerance() {
     }
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     for h in [20.0, 40.0, 80.0] {
-        let (a64, at, l0) = example_ppe_of::<f64>(h, true);
-        let (a32, _, _) = example_ppe_of::<f32>(h, true);
+        let (a64, at, l0) = example_ppe_of::<f64>(h, Rows::Sorted);
+        let (a32, _, _) = example_ppe_of::<f32>(h, Rows::Sorted);
+        // The matrix as the default solver takes it in a run.
+        let (a32_run, _, _) =
+            example_ppe_of::<f32>(h, LinearSolver::new(d.solver, d.tolerance, None).rows());
         let b = &a64.rhs;
         assert_eq!(b, &a32.rhs);
         let (exact, x32) = (direct(&a64.matrix, b), direct(&a32.matrix, b));
@@ -238,7 +292,7 @@ fn f32_entries_cost_less_than_the_default_tolerance() {
         let mut s = LinearSolver::new(d.solver, d.tolerance, None);
         s.aggregate(at.iter().copied(), d.coarse_cell * l0);
         let mut x = vec![0.0; a32.matrix.n];
-        assert!(s.solve(&a32.matrix, b, &mut x).converged);
+        assert!(s.solve(&a32_run.matrix, b, &mut x).converged);
         let solve_error = max_diff(&x, &exact) / scale;
         assert!(
             rounding < solve_error,

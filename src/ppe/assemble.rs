@@ -20,7 +20,7 @@
 //! taken with P^k: a dummy with P^k_i + rho g·r_ij <= 0 acts as a Dirichlet
 //! P = 0 neighbour (diagonal only), the others as the Neumann term above.
 
-use super::{Csr, Entry};
+use super::{chunk_len, Csr, Entry, Layout};
 use crate::config::DummyPressure;
 use crate::kernel::{Kernel, Radii};
 use crate::math::{dot, norm2, sub, Real, Vec2};
@@ -59,16 +59,24 @@ pub struct PpeInputs<'a> {
     pub wall_rhs: Option<&'a [Real]>,
 }
 
+/// How the assembly stores A.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rows {
+    /// [`Layout::Full`], every row sorted by column: what every solver can
+    /// take (IC(0) and the direct solver need it).
+    Sorted,
+    /// [`Layout::Half`], each row's diagonal first and the rest in
+    /// neighbour-list order: for the Jacobi solvers, which only multiply by
+    /// A (the sort alone cost about 30 % of the assembly, measured, README
+    /// "Performance").
+    Half,
+}
+
 /// The assembled system and the map between unknowns and particles,
 /// reused from step to step.
 #[derive(Debug)]
 pub struct Assembly<V = f32> {
-    /// Whether rows are sorted by column (IC(0) and the direct solver need
-    /// it). Otherwise each row holds its diagonal first and the rest in
-    /// neighbour-list order: the Jacobi solvers only multiply by A, and the
-    /// sort cost about 30 % of the assembly (measured, README
-    /// "Performance").
-    pub sorted_rows: bool,
+    pub rows: Rows,
     pub matrix: Csr<V>,
     pub rhs: Vec<f64>,
     /// Particle id of every unknown.
@@ -81,15 +89,15 @@ pub struct Assembly<V = f32> {
 /// Sorted rows: what every solver can take.
 impl<V: Entry> Default for Assembly<V> {
     fn default() -> Self {
-        Assembly::new(true)
+        Assembly::new(Rows::Sorted)
     }
 }
 
 impl<V: Entry> Assembly<V> {
-    /// An empty assembly; `sorted_rows` as in [`Assembly::sorted_rows`].
-    pub fn new(sorted_rows: bool) -> Self {
+    /// An empty assembly that will store A as `rows` says.
+    pub fn new(rows: Rows) -> Self {
         Assembly {
-            sorted_rows,
+            rows,
             matrix: Csr::default(),
             rhs: Vec::new(),
             particle_of: Vec::new(),
@@ -117,8 +125,26 @@ impl<V: Entry> Assembly<V> {
         let n0 = inp.radii.n.n0;
         let index_of = &self.index_of;
         let particle_of = &self.particle_of;
+        let layout = match self.rows {
+            Rows::Sorted => Layout::Full,
+            Rows::Half => Layout::Half {
+                chunk: chunk_len(nu),
+            },
+        };
+        // Whether row `row` stores its entry of column `u` (an unknown other
+        // than `row`): in half storage not when `u` is an earlier row of the
+        // same chunk, whose own entry stands for both.
+        let first_of_chunk = |row: usize| match layout {
+            Layout::Full => usize::MAX,
+            Layout::Half { chunk } => row / chunk * chunk,
+        };
+        let stored = |row: usize, first: usize, u: u32| {
+            let u = u as usize;
+            u > row || u < first
+        };
 
-        // Pass 1: entries per row (the diagonal plus unknown neighbours in re_lap).
+        // Pass 1: entries per row (the diagonal plus the unknown neighbours
+        // in re_lap that the row stores).
         self.counts.resize(nu, 0);
         self.counts
             .par_iter_mut()
@@ -127,31 +153,35 @@ impl<V: Entry> Assembly<V> {
             .for_each(|(row, c)| {
                 let i = particle_of[row] as usize;
                 let pi = g.pos[i];
+                let first = first_of_chunk(row);
                 *c = 1 + g
                     .nbr
                     .of(i)
                     .iter()
                     .filter(|&&j| {
-                        index_of[j as usize] != NOT_UNKNOWN
+                        let u = index_of[j as usize];
+                        u != NOT_UNKNOWN
+                            && stored(row, first, u)
                             && norm2(sub(g.pos[j as usize], pi)) < re2
                     })
                     .count();
             });
         let m = &mut self.matrix;
         m.n = nu;
+        m.layout = layout;
         offsets_from_counts(&self.counts, &mut m.row_ptr);
         let nnz = m.row_ptr[nu];
         m.col.resize(nnz, 0);
         m.val.resize(nnz, V::default());
         self.rhs.resize(nu, 0.0);
 
-        // Pass 2: fill each row, then sort it by column.
+        // Pass 2: fill each row, then (Rows::Sorted) sort it by column.
         let (cols, vals) = (Disjoint::new(&mut m.col), Disjoint::new(&mut m.val));
         let row_ptr = &m.row_ptr;
         let inv_rho = 1.0 / inp.rho;
         let c_comp = inp.compressibility / (inp.dt * inp.dt);
         let src = inp.relaxation / (inp.dt * inp.dt);
-        let sorted_rows = self.sorted_rows;
+        let sorted_rows = self.rows == Rows::Sorted;
         self.rhs
             .par_iter_mut()
             .with_min_len(crate::par::MIN_LEN)
@@ -159,6 +189,7 @@ impl<V: Entry> Assembly<V> {
             .for_each(|(row, b)| {
                 let i = particle_of[row] as usize;
                 let pi = g.pos[i];
+                let first = first_of_chunk(row);
                 let (a, e) = (row_ptr[row], row_ptr[row + 1]);
                 // SAFETY: rows are disjoint ranges of the buffers sized above.
                 let (col, val) = unsafe { (cols.range(a, e), vals.range(a, e)) };
@@ -188,7 +219,7 @@ impl<V: Entry> Assembly<V> {
                         continue;
                     }
                     diag += w;
-                    if index_of[j] != NOT_UNKNOWN {
+                    if index_of[j] != NOT_UNKNOWN && stored(row, first, index_of[j]) {
                         col[k] = index_of[j];
                         val[k] = V::from_f64(-inv_rho * a_l * w);
                         k += 1;

@@ -132,9 +132,15 @@ impl Coarse {
         let nc = self.cell.len();
         self.stencil.clear();
         self.stencil.resize(nc, [0.0; 9]);
+        // In half storage an entry (i, j) with j a later row of i's chunk
+        // stands for (j, i) too, which goes to the opposite slot (8 - d) of
+        // j's aggregate.
+        let chunk = a.chunk_or(a.n.max(1));
+        let mirrored = a.layout != super::Layout::Full;
         for i in 0..a.n {
             let ci = self.agg[i] as usize;
             let (xi, yi) = self.cell[ci];
+            let later = (i / chunk + 1) * chunk - i - 1;
             // Four partial stencils, entry by entry in turn: most entries of
             // a row land on the same slot (the own aggregate), and adding
             // them into one array made every add wait for the previous one;
@@ -142,7 +148,9 @@ impl Coarse {
             // the H/l0 = 100 dam break: 0.37 -> 0.30 CPU-s (measured).
             let mut acc = [[0.0; 9]; 4];
             for (t, k) in (a.row_ptr[i]..a.row_ptr[i + 1]).enumerate() {
-                let (xj, yj) = self.cell[self.agg[a.col[k] as usize] as usize];
+                let j = a.col[k] as usize;
+                let cj = self.agg[j] as usize;
+                let (xj, yj) = self.cell[cj];
                 let dx = (xj as i64 - xi as i64 + 1) as usize;
                 let dy = (yj as i64 - yi as i64 + 1) as usize;
                 if dx >= 3 || dy >= 3 {
@@ -151,7 +159,11 @@ impl Coarse {
                     self.factored = false;
                     return false;
                 }
-                acc[t & 3][dy * 3 + dx] += a.val[k].into();
+                let v: f64 = a.val[k].into();
+                acc[t & 3][dy * 3 + dx] += v;
+                if mirrored && j.wrapping_sub(i + 1) < later {
+                    self.stencil[cj][8 - (dy * 3 + dx)] += v;
+                }
             }
             for (d, s) in self.stencil[ci].iter_mut().enumerate() {
                 *s += (acc[0][d] + acc[1][d]) + (acc[2][d] + acc[3][d]);

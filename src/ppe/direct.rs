@@ -1,13 +1,18 @@
 //! Direct PPE solve by faer's sparse (supernodal) Cholesky factorisation.
 //! The reference the iterative solvers are tested against.
 
-use super::{Csr, DirectError, Entry};
+use super::{Csr, DirectError, Entry, Layout};
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::Side;
 
 /// Solves A x = b for symmetric positive definite A; `x` is overwritten.
 pub fn solve<V: Entry>(a: &Csr<V>, b: &[f64], x: &mut [f64]) -> Result<(), DirectError> {
+    assert_eq!(
+        a.layout,
+        Layout::Full,
+        "the direct solver needs every entry of A"
+    );
     if a.n == 0 {
         return Ok(());
     }

@@ -23,11 +23,16 @@
 //!    then, sequentially, e = A_c^{-1} P^T r;
 //! 3. p = D^{-1} r + P e + beta p.
 //!
-//! Partial sums are taken over chunks whose size depends on N only and
-//! added in chunk order, so the iterates do not depend on the thread count.
+//! Pass 1 goes by the chunks of a half-stored matrix ([`Layout::Half`],
+//! what a run assembles for this solver), the others by chunks of their
+//! own. Partial sums are taken over chunks whose size depends on N only
+//! and added in chunk order, so the iterates do not depend on the thread
+//! count.
+//!
+//! [`Layout::Half`]: super::Layout::Half
 
 use super::coarse::Coarse;
-use super::{row_dot, Csr, Entry, SolveStats, Stop};
+use super::{Csr, Entry, SolveStats, Stop};
 use rayon::prelude::*;
 
 /// Reusable vectors (no allocation per step once warm).
@@ -36,14 +41,17 @@ pub struct Workspace {
     r: Vec<f64>,
     p: Vec<f64>,
     q: Vec<f64>,
-    inv_diag: Vec<f64>,
+    /// D^{-1} in f32: the rounded diagonal is still positive, so M stays
+    /// a fixed SPD preconditioner (the iteration uses the same values for
+    /// r . M^{-1} r), and passes 2 and 3 stream 8 bytes a row less.
+    inv_diag: Vec<f32>,
     /// Per-chunk partial sums of the passes.
     partials: Vec<[f64; 2]>,
 }
 
 /// Rows per chunk of the passes: at least 256 (below that a rayon task
 /// costs more than its work), about 32 chunks at large N.
-fn chunk_len(n: usize) -> usize {
+fn pass_len(n: usize) -> usize {
     n.div_ceil(32).max(256)
 }
 
@@ -65,33 +73,43 @@ pub fn solve<V: Entry>(
 ) -> SolveStats {
     let Stop { tol, max_iter } = stop;
     let n = a.n;
-    let ch = chunk_len(n);
+    let ch = pass_len(n);
+    // The products go by the matrix's own chunks where it has them.
+    let ch_a = a.chunk_or(ch);
     for v in [&mut w.r, &mut w.p, &mut w.q] {
         v.resize(n, 0.0);
     }
-    w.partials.resize(n.div_ceil(ch), [0.0; 2]);
+    w.partials
+        .resize(n.div_ceil(ch).max(n.div_ceil(ch_a)), [0.0; 2]);
     let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
     if n == 0 || bnorm == 0.0 {
         return SolveStats::zero_rhs(x);
     }
-    a.inverse_diagonal(&mut w.inv_diag);
+    w.inv_diag.resize(n, 0.0);
+    w.inv_diag
+        .par_iter_mut()
+        .with_min_len(crate::par::MIN_LEN)
+        .enumerate()
+        .for_each(|(i, d)| *d = (1.0 / a.diag(i)) as f32);
     coarse.factor(a);
     // r = b - A x, with r . r and r . D^{-1} r.
     let (r, dinv) = (&mut w.r, &w.inv_diag);
-    r.par_chunks_mut(ch)
+    let x0: &[f64] = x;
+    r.par_chunks_mut(ch_a)
         .zip(w.partials.par_iter_mut())
         .enumerate()
         .for_each(|(c, (r, s))| {
             *s = [0.0; 2];
+            let o = c * ch_a;
+            a.product_rows(o, x0, r);
             for (k, r) in r.iter_mut().enumerate() {
-                let i = c * ch + k;
-                let (ra, rb) = (a.row_ptr[i], a.row_ptr[i + 1]);
-                *r = b[i] - row_dot(&a.val[ra..rb], &a.col[ra..rb], x);
+                *r = b[o + k] - *r;
                 s[0] += *r * *r;
-                s[1] += *r * *r * dinv[i];
+                s[1] += *r * *r * dinv[o + k] as f64;
             }
         });
-    let mut rnorm = total(&w.partials, 0).sqrt();
+    let chunks_a = n.div_ceil(ch_a);
+    let mut rnorm = total(&w.partials[..chunks_a], 0).sqrt();
     if rnorm <= tol * bnorm {
         return SolveStats {
             iterations: 0,
@@ -99,26 +117,22 @@ pub fn solve<V: Entry>(
             converged: true,
         };
     }
-    let mut rz = total(&w.partials, 1) + coarse.solve_restricted(&w.r).unwrap_or(0.0);
+    let mut rz = total(&w.partials[..chunks_a], 1) + coarse.solve_restricted(&w.r).unwrap_or(0.0);
     search_direction(coarse, &w.r, &w.inv_diag, 0.0, &mut w.p, ch);
     let mut it = 0;
     while it < max_iter {
         it += 1;
         // Pass 1: q = A p, p . q.
         let p = &w.p;
-        w.q.par_chunks_mut(ch)
+        w.q.par_chunks_mut(ch_a)
             .zip(w.partials.par_iter_mut())
             .enumerate()
             .for_each(|(c, (q, s))| {
-                s[0] = 0.0;
-                for (k, q) in q.iter_mut().enumerate() {
-                    let i = c * ch + k;
-                    let (ra, rb) = (a.row_ptr[i], a.row_ptr[i + 1]);
-                    *q = row_dot(&a.val[ra..rb], &a.col[ra..rb], p);
-                    s[0] += p[i] * *q;
-                }
+                let o = c * ch_a;
+                a.product_rows(o, p, q);
+                s[0] = q.iter().zip(&p[o..]).map(|(q, p)| p * q).sum();
             });
-        let pq = total(&w.partials, 0);
+        let pq = total(&w.partials[..chunks_a], 0);
         if pq <= 0.0 || !pq.is_finite() {
             break;
         }
@@ -136,14 +150,15 @@ pub fn solve<V: Entry>(
                     x[k] += alpha * p[o + k];
                     r[k] -= alpha * q[o + k];
                     s[0] += r[k] * r[k];
-                    s[1] += r[k] * r[k] * dinv[o + k];
+                    s[1] += r[k] * r[k] * dinv[o + k] as f64;
                 }
             });
-        rnorm = total(&w.partials, 0).sqrt();
+        let chunks = &w.partials[..n.div_ceil(ch)];
+        rnorm = total(chunks, 0).sqrt();
         if rnorm <= tol * bnorm {
             break;
         }
-        let rz_new = total(&w.partials, 1) + coarse.solve_restricted(&w.r).unwrap_or(0.0);
+        let rz_new = total(chunks, 1) + coarse.solve_restricted(&w.r).unwrap_or(0.0);
         let beta = rz_new / rz;
         rz = rz_new;
         // Pass 3: p = D^{-1} r + P e + beta p.
@@ -159,7 +174,7 @@ pub fn solve<V: Entry>(
 
 /// p = D^{-1} r + P e + beta p, with e the coarse correction of the last
 /// `solve_restricted` (none without a coarse factor).
-fn search_direction(coarse: &Coarse, r: &[f64], dinv: &[f64], beta: f64, p: &mut [f64], ch: usize) {
+fn search_direction(coarse: &Coarse, r: &[f64], dinv: &[f32], beta: f64, p: &mut [f64], ch: usize) {
     let (agg, e) = coarse.correction();
     let with_e = coarse.is_factored();
     p.par_chunks_mut(ch).enumerate().for_each(|(c, p)| {
@@ -169,7 +184,7 @@ fn search_direction(coarse: &Coarse, r: &[f64], dinv: &[f64], beta: f64, p: &mut
             let pe = if with_e { e[agg[i] as usize] } else { 0.0 };
             // beta = 0 starts afresh (the old p may hold anything).
             let old = if beta == 0.0 { 0.0 } else { beta * *p };
-            *p = dinv[i] * r[i] + pe + old;
+            *p = dinv[i] as f64 * r[i] + pe + old;
         }
     });
 }

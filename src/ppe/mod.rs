@@ -1,17 +1,17 @@
 //! The pressure Poisson equation (MPS_METHOD.md §2.4): assembly and solvers.
 //!
 //! **Matrix type.** The PPE matrix is a plain CSR triple of `Vec`s
-//! ([`Csr`]) with sorted column indices for IC(0) and the direct solver,
-//! the diagonal first for the Jacobi solvers ([`Assembly::sorted_rows`]).
-//! We own the arrays rather than use
+//! ([`Csr`]) with every entry and sorted column indices for IC(0) and the
+//! direct solver, the symmetric half for the Jacobi solvers
+//! ([`Layout::Half`], [`Rows`]). We own the arrays rather than use
 //! `sprs::CsMat` because (a) assembly writes rows in parallel into arrays
 //! sized by a count pass, which a plain triple allows without copies, (b) the
 //! hand-written PCG and IC(0) need nothing but slices, (c) the matrix is
 //! symmetric, so the same arrays *are* its CSC form for faer's sparse
 //! Cholesky (`direct`, which copies the entries to f64 and the columns to
-//! usize), and (d)
-//! the entries are f32 ([`Entry`]), which sprs would store but not multiply
-//! into f64 vectors. sprs would add a second representation and a
+//! usize), (d) the entries are f32 ([`Entry`]), which sprs would store but
+//! not multiply into f64 vectors, and (e) the half storage of
+//! [`Layout::Half`] is ours. sprs would add a second representation and a
 //! conversion per step for no gain.
 
 pub mod assemble;
@@ -20,7 +20,7 @@ pub mod direct;
 pub mod jacobi_two_level;
 pub mod pcg;
 
-pub use assemble::{Assembly, PpeInputs};
+pub use assemble::{Assembly, PpeInputs, Rows};
 
 use crate::config::SolverKind;
 use crate::math::Vec2;
@@ -73,10 +73,8 @@ impl Entry for f64 {
     }
 }
 
-/// A square sparse matrix in compressed-row form, column indices sorted
-/// within each row, or each row's diagonal first and the rest in any order
-/// (the Jacobi solvers' form, [`Assembly::sorted_rows`]); entries of type
-/// `V` ([`Entry`]: f32 unless a test asks for f64).
+/// A square sparse matrix in compressed-row form, entries of type `V`
+/// ([`Entry`]: f32 unless a test asks for f64), stored as [`Layout`] says.
 #[derive(Clone, Debug, Default)]
 pub struct Csr<V = f32> {
     pub n: usize,
@@ -85,19 +83,121 @@ pub struct Csr<V = f32> {
     /// than usize (the SpMV and IC(0) sweeps are memory-bound).
     pub col: Vec<u32>,
     pub val: Vec<V>,
+    pub layout: Layout,
+}
+
+/// Which entries a [`Csr`] row holds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Layout {
+    /// Every entry, columns sorted within each row (IC(0), the direct
+    /// solver, and any matrix built by hand).
+    #[default]
+    Full,
+    /// The symmetric matrix's half, for the Jacobi solvers, which only
+    /// multiply by A: the rows are cut into chunks of `chunk` rows
+    /// ([`chunk_len`]); row i holds its diagonal first, then, in any order,
+    /// A_ij for j > i in i's chunk (which also stands for A_ji) and A_ij for
+    /// every j outside the chunk. A product then streams about half the
+    /// entries, yet each chunk writes only its own rows, in an order fixed
+    /// by the matrix, so results do not depend on the thread count.
+    ///
+    /// Why [PROJ]: the matrix is most of what an iteration streams (about
+    /// 29 entries a row at re = 3.1 l0, 8 bytes each, against about 100
+    /// bytes of vectors), and above the caches its bytes set the cost of
+    /// the solve (README, "Performance").
+    Half { chunk: usize },
+}
+
+/// Rows per chunk of [`Layout::Half`] (and of the passes that multiply by
+/// such a matrix): n / 16, at least 4096. A pair whose rows lie in two
+/// chunks is stored twice, so chunks must be long against the matrix's
+/// bandwidth (with particles in cell order, about two rows of neighbour
+/// cells); 16 chunks still leave work for every thread of a small machine.
+pub fn chunk_len(n: usize) -> usize {
+    n.div_ceil(16).max(4096)
 }
 
 impl<V: Entry> Csr<V> {
-    /// y = A x, rows in parallel.
+    /// y = A x, rows (or chunks of [`Layout::Half`]) in parallel.
     pub fn spmv(&self, x: &[f64], y: &mut [f64]) {
         use rayon::prelude::*;
-        y.par_iter_mut()
-            .with_min_len(crate::par::MIN_LEN)
-            .enumerate()
-            .for_each(|(i, yi)| {
-                let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-                *yi = row_dot(&self.val[a..b], &self.col[a..b], x);
-            });
+        match self.layout {
+            Layout::Full => y
+                .par_iter_mut()
+                .with_min_len(crate::par::MIN_LEN)
+                .enumerate()
+                .for_each(|(i, yi)| {
+                    let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+                    *yi = row_dot(&self.val[a..b], &self.col[a..b], x);
+                }),
+            Layout::Half { chunk } => y
+                .par_chunks_mut(chunk)
+                .enumerate()
+                .for_each(|(c, y)| self.half_product(c * chunk, x, y)),
+        }
+    }
+
+    /// The rows o .. o + y.len() of A x. For [`Layout::Half`], `o` must
+    /// start a chunk and y be that chunk's rows (see [`Csr::chunk_or`]).
+    #[inline]
+    pub(crate) fn product_rows(&self, o: usize, x: &[f64], y: &mut [f64]) {
+        match self.layout {
+            Layout::Full => {
+                for (k, yi) in y.iter_mut().enumerate() {
+                    let (a, b) = (self.row_ptr[o + k], self.row_ptr[o + k + 1]);
+                    *yi = row_dot(&self.val[a..b], &self.col[a..b], x);
+                }
+            }
+            Layout::Half { .. } => self.half_product(o, x, y),
+        }
+    }
+
+    /// The rows per chunk with which [`Csr::product_rows`] may be called:
+    /// the chunk of [`Layout::Half`], else `full` (any length will do).
+    pub(crate) fn chunk_or(&self, full: usize) -> usize {
+        match self.layout {
+            Layout::Full => full,
+            Layout::Half { chunk } => chunk,
+        }
+    }
+
+    /// The rows o .. o + y.len() of A x, for [`Layout::Half`] with `o` at
+    /// the start of a chunk and y that chunk's rows. Each row gathers along
+    /// its own entries and adds its in-chunk upper entries times x_i to the
+    /// later rows they stand for, which are therefore complete once the
+    /// sweep reaches them.
+    #[inline]
+    pub(crate) fn half_product(&self, o: usize, x: &[f64], y: &mut [f64]) {
+        let e = o + y.len();
+        y.fill(0.0);
+        for i in o..e {
+            let (ra, rb) = (self.row_ptr[i], self.row_ptr[i + 1]);
+            let (val, col) = (&self.val[ra..rb], &self.col[ra..rb]);
+            let xi = x[i];
+            // Rows i + 1 .. e of this chunk, as one unsigned comparison.
+            let later = e - i - 1;
+            let mut term = |v: V, j: u32| {
+                let (v, j): (f64, usize) = (v.into(), j as usize);
+                if j.wrapping_sub(i + 1) < later {
+                    y[j - o] += v * xi;
+                }
+                v * x[j]
+            };
+            // Four partial sums, as in `row_dot`.
+            let mut s = [0.0; 4];
+            let (mut vc, mut cc) = (val.chunks_exact(4), col.chunks_exact(4));
+            for (v, c) in (&mut vc).zip(&mut cc) {
+                s[0] += term(v[0], c[0]);
+                s[1] += term(v[1], c[1]);
+                s[2] += term(v[2], c[2]);
+                s[3] += term(v[3], c[3]);
+            }
+            let mut t = (s[0] + s[1]) + (s[2] + s[3]);
+            for (&v, &c) in vc.remainder().iter().zip(cc.remainder()) {
+                t += term(v, c);
+            }
+            y[i - o] += t;
+        }
     }
 
     /// 1 / A_ii for every row, into `out` (the Jacobi preconditioner).
@@ -213,11 +313,15 @@ impl LinearSolver {
         }
     }
 
-    /// Whether this solver needs the rows of A sorted by column: IC(0)
-    /// works on the lower triangle in order, faer's Cholesky takes sorted
-    /// columns; the Jacobi solvers only multiply by A.
-    pub fn needs_sorted_rows(&self) -> bool {
-        !matches!(self.kind, SolverKind::JacobiTwoLevel | SolverKind::JacobiCg)
+    /// How this solver takes A: IC(0) works on the lower triangle in order
+    /// and faer's Cholesky takes sorted columns, both on every entry; the
+    /// Jacobi solvers only multiply by A, which half storage does with
+    /// about half the bytes.
+    pub fn rows(&self) -> Rows {
+        match self.kind {
+            SolverKind::JacobiTwoLevel | SolverKind::JacobiCg => Rows::Half,
+            SolverKind::Iccg | SolverKind::IccgTwoLevel | SolverKind::Direct => Rows::Sorted,
+        }
     }
 
     /// For the two-level solvers: the positions of the unknowns of the next

@@ -4,7 +4,7 @@
 //! previous pressure.
 
 use super::coarse::Coarse;
-use super::{row_dot, Csr, Entry, SolveStats, Stop};
+use super::{row_dot, Csr, Entry, Layout, SolveStats, Stop};
 use crate::par;
 
 /// Preconditioner choice.
@@ -60,6 +60,7 @@ impl Ic0 {
     /// A must have a symmetric pattern, sorted rows and every diagonal entry
     /// (the PPE assembly guarantees all three; tests/ppe.rs checks them).
     pub fn factor<V: Entry>(&mut self, a: &Csr<V>) {
+        assert_eq!(a.layout, Layout::Full, "IC(0) needs every entry of A");
         let n = a.n;
         let nnz = a.nnz();
         assert!(

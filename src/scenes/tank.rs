@@ -17,7 +17,7 @@ use crate::operators::GradientForm;
 use crate::operators::{self, Geometry};
 use crate::particles::{Flag, Kind, Particles};
 use crate::plot::{self, Scatter};
-use crate::ppe::{Assembly, Entry, PpeInputs};
+use crate::ppe::{Assembly, Entry, PpeInputs, Rows};
 use crate::run::{drive, RunContext, RunOutput};
 use crate::solver::{Params, Solver, RHO};
 
@@ -473,24 +473,21 @@ fn pressure_figure<K: Kernel, Gr: GradientForm>(
 /// pseudo-random 5 % of l0 (so the density source is not zero). For tests of
 /// the linear solvers and for the benches; `Standard` kernel, radii 2.1/2.1/3.1.
 pub fn example_ppe(h_over_l0: f64) -> Assembly {
-    example_ppe_at(h_over_l0, true).0
+    example_ppe_at(h_over_l0, Rows::Sorted).0
 }
 
 /// [`example_ppe`] with the positions of its unknowns (row order) and l0;
-/// rows sorted or diagonal first ([`Assembly::sorted_rows`]). The
+/// A stored as `rows` says ([`Rows`]). The
 /// solver's f32 entries, so that callers need not name the entry type.
-pub fn example_ppe_at(
-    h_over_l0: f64,
-    sorted_rows: bool,
-) -> (Assembly, Vec<crate::math::Vec2>, f64) {
-    example_ppe_of(h_over_l0, sorted_rows)
+pub fn example_ppe_at(h_over_l0: f64, rows: Rows) -> (Assembly, Vec<crate::math::Vec2>, f64) {
+    example_ppe_of(h_over_l0, rows)
 }
 
 /// [`example_ppe_at`] with matrix entries of type `V` (f64: the unrounded
 /// matrix, for measuring what the solver's f32 entries cost).
 pub fn example_ppe_of<V: Entry>(
     h_over_l0: f64,
-    sorted_rows: bool,
+    rows: Rows,
 ) -> (Assembly<V>, Vec<crate::math::Vec2>, f64) {
     let c = TankConfig {
         h_over_l0,
@@ -526,7 +523,7 @@ pub fn example_ppe_of<V: Entry>(
             }
         })
         .collect();
-    let mut asm = Assembly::new(sorted_rows);
+    let mut asm = Assembly::new(rows);
     asm.assemble::<Standard>(
         geo,
         PpeInputs {
