@@ -192,6 +192,13 @@ impl CellList {
     }
 }
 
+/// How far ahead [`NeighborList::of`] prefetches the list: about 15
+/// particles' neighbours at re_max = 3.1 l0 (2 KiB). Measured (dam break,
+/// 2.6e5 particles, `mpsbench scaling`, CPU ms per step): collision 16.5 ->
+/// 8.5, PPE assembly 51.5 -> 45.7, the other passes within the noise;
+/// 1024 and 2048 pairs ahead no better.
+pub const PREFETCH_PAIRS: usize = 512;
+
 /// Neighbour lists in compressed-row form: the neighbours of particle i are
 /// `indices[offsets[i]..offsets[i + 1]]`, all j with r_ij < radius.
 #[derive(Clone, Debug, Default)]
@@ -261,8 +268,13 @@ impl NeighborList {
 
     /// The neighbours of particle i.
     #[inline(always)]
+    ///
+    /// Also prefetches the list [`PREFETCH_PAIRS`] pairs ahead, for the
+    /// passes that walk the particles in order.
     pub fn of(&self, i: usize) -> &[u32] {
-        &self.indices[self.offsets[i]..self.offsets[i + 1]]
+        let a = self.offsets[i];
+        crate::par::prefetch(&self.indices, a + PREFETCH_PAIRS);
+        &self.indices[a..self.offsets[i + 1]]
     }
 
     /// Total number of stored pairs.

@@ -69,3 +69,22 @@ pub fn xpby(x: &[f64], beta: f64, y: &mut [f64]) {
 /// Minimum rows per rayon task in per-particle loops: below this, splitting
 /// costs more than it saves.
 pub const MIN_LEN: usize = 256;
+
+/// Asks the CPU to bring the cache line holding `v[k]` into L1 ahead of
+/// its use; nothing happens where `k` is out of bounds or the target has no
+/// prefetch instruction. For streams the hardware prefetcher did not keep
+/// ahead of (measured, see `ppe::Csr::half_product`).
+#[inline(always)]
+pub fn prefetch<T>(v: &[T], k: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if k < v.len() {
+        // SAFETY: the pointer is in bounds, and a prefetch neither reads
+        // into the program nor faults.
+        unsafe {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            _mm_prefetch(v.as_ptr().add(k) as *const i8, _MM_HINT_T0);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (v, k);
+}

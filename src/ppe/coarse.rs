@@ -141,6 +141,8 @@ impl Coarse {
             let ci = self.agg[i] as usize;
             let (xi, yi) = self.cell[ci];
             let later = (i / chunk + 1) * chunk - i - 1;
+            crate::par::prefetch(&a.col, a.row_ptr[i] + super::PREFETCH_ENTRIES);
+            crate::par::prefetch(&a.val, a.row_ptr[i] + super::PREFETCH_ENTRIES);
             // Four partial stencils, entry by entry in turn: most entries of
             // a row land on the same slot (the own aggregate), and adding
             // them into one array made every add wait for the previous one;

@@ -128,6 +128,8 @@ impl<V: Entry> Csr<V> {
                 .enumerate()
                 .for_each(|(i, yi)| {
                     let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
+                    crate::par::prefetch(&self.col, a + PREFETCH_ENTRIES);
+                    crate::par::prefetch(&self.val, a + PREFETCH_ENTRIES);
                     *yi = row_dot(&self.val[a..b], &self.col[a..b], x);
                 }),
             Layout::Half { chunk } => y
@@ -145,6 +147,8 @@ impl<V: Entry> Csr<V> {
             Layout::Full => {
                 for (k, yi) in y.iter_mut().enumerate() {
                     let (a, b) = (self.row_ptr[o + k], self.row_ptr[o + k + 1]);
+                    crate::par::prefetch(&self.col, a + PREFETCH_ENTRIES);
+                    crate::par::prefetch(&self.val, a + PREFETCH_ENTRIES);
                     *yi = row_dot(&self.val[a..b], &self.col[a..b], x);
                 }
             }
@@ -174,6 +178,8 @@ impl<V: Entry> Csr<V> {
             let (ra, rb) = (self.row_ptr[i], self.row_ptr[i + 1]);
             let (val, col) = (&self.val[ra..rb], &self.col[ra..rb]);
             let xi = x[i];
+            crate::par::prefetch(&self.col, ra + PREFETCH_ENTRIES);
+            crate::par::prefetch(&self.val, ra + PREFETCH_ENTRIES);
             // Rows i + 1 .. e of this chunk, as one unsigned comparison.
             let later = e - i - 1;
             let mut term = |v: V, j: u32| {
@@ -227,6 +233,17 @@ impl<V: Entry> Csr<V> {
         }
     }
 }
+
+/// How far ahead (in entries) the passes over the matrix prefetch its
+/// columns and values: about 35 rows of the half-stored matrix (2 KiB a
+/// stream). The hardware prefetcher did not keep these two streams ahead:
+/// measured (dam break, `mpsbench scaling`, one thread), the PPE solve
+/// 373-393 -> 241-262 CPU ms per step at 2.6e5 particles (256 entries
+/// ahead: 241-262, 1024: 270), 1680 -> 1165 at 1.0e6, unchanged at 1.3e4
+/// and 5.1e4 where the matrix sits in the caches. Prefetching the gathered
+/// x or the vectors of the other passes gained nothing (their plain
+/// streams the hardware follows).
+pub(crate) const PREFETCH_ENTRIES: usize = 512;
 
 /// Sum of `val[k] * x[col[k]]`: the sparse dot of one matrix row with x.
 ///
