@@ -194,9 +194,10 @@ impl CellList {
 
 /// How far ahead [`NeighborList::of`] prefetches the list: about 15
 /// particles' neighbours at re_max = 3.1 l0 (2 KiB). Measured (dam break,
-/// 2.6e5 particles, `mpsbench scaling`, CPU ms per step): collision 16.5 ->
-/// 8.5, PPE assembly 51.5 -> 45.7, the other passes within the noise;
-/// 1024 and 2048 pairs ahead no better.
+/// 2.6e5 particles, `mpsbench scaling`, CPU ms per step, interleaved with
+/// the binary before, two runs each): collision 16.7 / 16.8 -> 7.5 / 7.3,
+/// PPE assembly 48.8 / 54.4 -> 44.9 / 41.1, the other passes within the
+/// noise; in single runs 1024 and 2048 pairs ahead were no better.
 pub const PREFETCH_PAIRS: usize = 512;
 
 /// Neighbour lists in compressed-row form: the neighbours of particle i are
@@ -267,10 +268,10 @@ impl NeighborList {
     }
 
     /// The neighbours of particle i.
-    #[inline(always)]
     ///
     /// Also prefetches the list [`PREFETCH_PAIRS`] pairs ahead, for the
     /// passes that walk the particles in order.
+    #[inline(always)]
     pub fn of(&self, i: usize) -> &[u32] {
         let a = self.offsets[i];
         crate::par::prefetch(&self.indices, a + PREFETCH_PAIRS);

@@ -73,7 +73,8 @@ pub const MIN_LEN: usize = 256;
 /// Asks the CPU to bring the cache line holding `v[k]` into L1 ahead of
 /// its use; nothing happens where `k` is out of bounds or the target has no
 /// prefetch instruction. For streams the hardware prefetcher did not keep
-/// ahead of (measured, see `ppe::Csr::half_product`).
+/// ahead of (measured: `ppe::PREFETCH_ENTRIES`,
+/// `neighbors::PREFETCH_PAIRS`).
 #[inline(always)]
 pub fn prefetch<T>(v: &[T], k: usize) {
     #[cfg(target_arch = "x86_64")]

@@ -226,27 +226,29 @@ fn two_level_agrees_with_direct() {
 }
 
 #[test]
-fn jacobi_two_level_does_not_depend_on_the_thread_count() {
+fn jacobi_solvers_do_not_depend_on_the_thread_count() {
     // Partial sums over chunks fixed by N alone, added in order: the same
     // iterates, bit for bit, on one thread and on three. H/l0 = 160 (about
     // 25 000 unknowns) makes several chunks of the half-stored matrix.
     let (asm, at, l0) = example_ppe_at(160.0, Rows::Half);
-    let solve = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            let mut s = LinearSolver::new(SolverKind::JacobiTwoLevel, 1e-8, None);
-            s.aggregate(at.iter().copied(), 4.0 * l0);
-            let mut x = vec![0.0; asm.matrix.n];
-            let st = s.solve(&asm.matrix, &asm.rhs, &mut x);
-            (st.iterations, x)
-        })
-    };
-    let (one, three) = (solve(1), solve(3));
-    assert!(one.0 > 1);
-    assert_eq!(one, three);
+    for kind in [SolverKind::JacobiTwoLevel, SolverKind::JacobiCg] {
+        let solve = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut s = LinearSolver::new(kind, 1e-8, None);
+                s.aggregate(at.iter().copied(), 4.0 * l0);
+                let mut x = vec![0.0; asm.matrix.n];
+                let st = s.solve(&asm.matrix, &asm.rhs, &mut x);
+                (st.iterations, x)
+            })
+        };
+        let (one, three) = (solve(1), solve(3));
+        assert!(one.0 > 1, "{kind:?}");
+        assert_eq!(one, three, "{kind:?}");
+    }
 }
 
 #[test]

@@ -65,10 +65,11 @@ pub enum Rows {
     /// [`Layout::Full`], every row sorted by column: what every solver can
     /// take (IC(0) and the direct solver need it).
     Sorted,
-    /// [`Layout::Half`], each row's diagonal first and the rest in
-    /// neighbour-list order: for the Jacobi solvers, which only multiply by
-    /// A (the sort alone cost about 30 % of the assembly, measured, README
-    /// "Performance").
+    /// [`Layout::Half`]: each row's diagonal first, then the entries that
+    /// half storage keeps, in neighbour-list order (unsorted: the sort
+    /// alone cost about 30 % of the assembly, measured, README
+    /// "Performance"). For the Jacobi solvers, which only multiply by A:
+    /// a product streams about half the bytes.
     Half,
 }
 
@@ -76,6 +77,8 @@ pub enum Rows {
 /// reused from step to step.
 #[derive(Debug)]
 pub struct Assembly<V = f32> {
+    /// How [`Assembly::assemble`] stores A (set by the solver that takes it,
+    /// `LinearSolver::rows`).
     pub rows: Rows,
     pub matrix: Csr<V>,
     pub rhs: Vec<f64>,

@@ -43,7 +43,7 @@ pub struct Workspace {
     q: Vec<f64>,
     /// D^{-1} in f32: the rounded diagonal is still positive, so M stays
     /// a fixed SPD preconditioner (the iteration uses the same values for
-    /// r . M^{-1} r), and passes 2 and 3 stream 8 bytes a row less.
+    /// r . M^{-1} r), and passes 2 and 3 each stream 4 bytes a row less.
     inv_diag: Vec<f32>,
     /// Per-chunk partial sums of the passes.
     partials: Vec<[f64; 2]>,

@@ -112,7 +112,10 @@ pub enum Layout {
 /// such a matrix): n / 16, at least 4096. A pair whose rows lie in two
 /// chunks is stored twice, so chunks must be long against the matrix's
 /// bandwidth (with particles in cell order, about two rows of neighbour
-/// cells); 16 chunks still leave work for every thread of a small machine.
+/// cells). From 65 536 rows on there are 16 chunks, work for every thread
+/// of a small machine; below, fewer (two at 6 300 unknowns), which costs
+/// little where a pass takes tens of microseconds anyway (README,
+/// "Performance", on two threads).
 pub fn chunk_len(n: usize) -> usize {
     n.div_ceil(16).max(4096)
 }
@@ -173,6 +176,12 @@ impl<V: Entry> Csr<V> {
     #[inline]
     pub(crate) fn half_product(&self, o: usize, x: &[f64], y: &mut [f64]) {
         let e = o + y.len();
+        debug_assert!(
+            matches!(self.layout, Layout::Half { chunk }
+                if o.is_multiple_of(chunk) && (y.len() == chunk || e == self.n)),
+            "half_product: rows {o}..{e} are not one chunk of {:?}",
+            self.layout
+        );
         y.fill(0.0);
         for i in o..e {
             let (ra, rb) = (self.row_ptr[i], self.row_ptr[i + 1]);
@@ -236,13 +245,17 @@ impl<V: Entry> Csr<V> {
 
 /// How far ahead (in entries) the passes over the matrix prefetch its
 /// columns and values: about 35 rows of the half-stored matrix (2 KiB a
-/// stream). The hardware prefetcher did not keep these two streams ahead:
-/// measured (dam break, `mpsbench scaling`, one thread), the PPE solve
-/// 373-393 -> 241-262 CPU ms per step at 2.6e5 particles (256 entries
-/// ahead: 241-262, 1024: 270), 1680 -> 1165 at 1.0e6, unchanged at 1.3e4
-/// and 5.1e4 where the matrix sits in the caches. Prefetching the gathered
-/// x or the vectors of the other passes gained nothing (their plain
-/// streams the hardware follows).
+/// stream). The hardware prefetcher did not keep these two streams ahead.
+/// Measured with the half-stored matrix (dam break, `mpsbench scaling`,
+/// one thread, interleaved with the binary before, two runs each), PPE
+/// solve in CPU ms per step: 372 / 377 -> 243 / 238 at 2.6e5 particles,
+/// 1660 / 1684 -> 1155 / 1161 at 1.0e6, unchanged at 1.3e4 and 5.1e4
+/// where the matrix sits in the caches; in single runs at 2.6e5, 256
+/// entries ahead did as well as 512 (241-262 against 240-246) and 1024
+/// worse (270). Prefetching the gathered x or the vectors of the other
+/// passes gained nothing (plain streams, which the hardware follows). The
+/// full rows of the IC(0) solvers get the same prefetch in their products
+/// (not measured separately); their triangular sweeps none.
 pub(crate) const PREFETCH_ENTRIES: usize = 512;
 
 /// Sum of `val[k] * x[col[k]]`: the sparse dot of one matrix row with x.

@@ -58,7 +58,8 @@ impl Ic0 {
     /// non-positive is replaced by A's own diagonal (a standard safeguard; the
     /// PPE matrix is an M-matrix, where IC(0) exists, so it should not trigger).
     /// A must have a symmetric pattern, sorted rows and every diagonal entry
-    /// (the PPE assembly guarantees all three; tests/ppe.rs checks them).
+    /// (the PPE assembly with [`super::Rows::Sorted`] guarantees all three;
+    /// tests/ppe.rs checks them).
     pub fn factor<V: Entry>(&mut self, a: &Csr<V>) {
         assert_eq!(a.layout, Layout::Full, "IC(0) needs every entry of A");
         let n = a.n;

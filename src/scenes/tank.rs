@@ -477,8 +477,8 @@ pub fn example_ppe(h_over_l0: f64) -> Assembly {
 }
 
 /// [`example_ppe`] with the positions of its unknowns (row order) and l0;
-/// A stored as `rows` says ([`Rows`]). The
-/// solver's f32 entries, so that callers need not name the entry type.
+/// A stored as `rows` says ([`Rows`]), with the solver's f32 entries, so
+/// that callers need not name the entry type.
 pub fn example_ppe_at(h_over_l0: f64, rows: Rows) -> (Assembly, Vec<crate::math::Vec2>, f64) {
     example_ppe_of(h_over_l0, rows)
 }
