@@ -3,7 +3,7 @@
 # scenes, the dam-break comparison runs at H/l0 = 50 and 100 (default
 # physics, 1 and 2 threads) and the PPE tolerance study.
 # Usage (from the repo root):
-#   reports/performance/regenerate.sh          # full ladder up to 10^6 particles (8.6 min on 2 cores, 2026-12-14)
+#   reports/performance/regenerate.sh          # full ladder up to 10^6 particles (7.3 min on 2 cores, 2026-12-14)
 #   QUICK=1 reports/performance/regenerate.sh  # ladder up to ~10^5 particles (a few minutes)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -48,7 +48,7 @@ for tol in 1e-4 1e-6 1e-8 1e-10; do
     "$B" run benchmarks/dam_break.toml --set a_over_l0=25 --set tolerance=$tol --threads 1 --out "$R/dam_break_a25_tol$tol"
 done
 
-KEYS=particles,fluid_particles,threads,steps,courant_max,cpu_seconds,wall_seconds,particle_steps_per_cpu_second,fluid_particle_steps_per_cpu_second,cpu_ms_per_particle_per_unit_time,cpu_ms_per_fluid_particle_per_unit_time,ppe_iterations_mean,front_rmse_z_shifted
+KEYS=particles,fluid_particles,threads,steps,t_final,diverged,courant_max,cpu_seconds,wall_seconds,particle_steps_per_cpu_second,fluid_particle_steps_per_cpu_second,cpu_ms_per_particle_per_unit_time,cpu_ms_per_fluid_particle_per_unit_time,ppe_iterations_mean,front_rmse_z_shifted
 {
     echo "# Dam-break comparison runs (default variant, t_end = 0.3 s)"
     echo
