@@ -113,9 +113,11 @@ pub enum Layout {
 /// chunks is stored twice, so chunks must be long against the matrix's
 /// bandwidth (with particles in cell order, about two rows of neighbour
 /// cells). From 65 536 rows on there are 16 chunks, work for every thread
-/// of a small machine; below, fewer (two at 6 300 unknowns), which costs
-/// little where a pass takes tens of microseconds anyway (README,
-/// "Performance", on two threads).
+/// of a small machine; below, fewer (two at 5 000 unknowns, one of them
+/// short), which on two threads left the solve of the H/l0 = 100 dam break
+/// at 0.82-0.86x of its one-thread time against 0.90-1.03x with full rows
+/// in chunks of 256 (README, "Performance"; smaller chunks gave no
+/// clearer result in noisy runs).
 pub fn chunk_len(n: usize) -> usize {
     n.div_ceil(16).max(4096)
 }
