@@ -3,7 +3,7 @@
 # benchmarks/dam_break.toml at a/l0 = 20 and 40, and the default variant at
 # a/l0 = 80 (the refinement study), with the collision distance 0.85 l0 and
 # the standard kernel at a/l0 = 80 too. Two runs at a time, one thread each;
-# about 30 minutes on 2 cores, most of it the a/l0 = 80 runs.
+# about 6.5 minutes on 2 cores (2026-12-14), most of it the a/l0 = 80 runs.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo build --release --quiet
