@@ -132,15 +132,13 @@ impl Coarse {
         let nc = self.cell.len();
         self.stencil.clear();
         self.stencil.resize(nc, [0.0; 9]);
-        // In half storage an entry (i, j) with j a later row of i's chunk
-        // stands for (j, i) too, which goes to the opposite slot (8 - d) of
-        // j's aggregate.
-        let chunk = a.chunk_or(a.n.max(1));
-        let mirrored = a.layout != super::Layout::Full;
         for i in 0..a.n {
             let ci = self.agg[i] as usize;
             let (xi, yi) = self.cell[ci];
-            let later = (i / chunk + 1) * chunk - i - 1;
+            // In half storage an entry (i, j) with i < j < mirror_end(i)
+            // stands for (j, i) too, which goes to the opposite slot
+            // (8 - d) of j's aggregate; one unsigned comparison.
+            let later = a.mirror_end(i) - i - 1;
             crate::par::prefetch(&a.col, a.row_ptr[i] + super::PREFETCH_ENTRIES);
             crate::par::prefetch(&a.val, a.row_ptr[i] + super::PREFETCH_ENTRIES);
             // Four partial stencils, entry by entry in turn: most entries of
@@ -163,7 +161,7 @@ impl Coarse {
                 }
                 let v: f64 = a.val[k].into();
                 acc[t & 3][dy * 3 + dx] += v;
-                if mirrored && j.wrapping_sub(i + 1) < later {
+                if j.wrapping_sub(i + 1) < later {
                     self.stencil[cj][8 - (dy * 3 + dx)] += v;
                 }
             }

@@ -85,12 +85,7 @@ pub fn solve<V: Entry>(
     if n == 0 || bnorm == 0.0 {
         return SolveStats::zero_rhs(x);
     }
-    w.inv_diag.resize(n, 0.0);
-    w.inv_diag
-        .par_iter_mut()
-        .with_min_len(crate::par::MIN_LEN)
-        .enumerate()
-        .for_each(|(i, d)| *d = (1.0 / a.diag(i)) as f32);
+    a.inverse_diagonal(&mut w.inv_diag);
     coarse.factor(a);
     // r = b - A x, with r . r and r . D^{-1} r.
     let (r, dinv) = (&mut w.r, &w.inv_diag);

@@ -123,25 +123,14 @@ pub fn chunk_len(n: usize) -> usize {
 }
 
 impl<V: Entry> Csr<V> {
-    /// y = A x, rows (or chunks of [`Layout::Half`]) in parallel.
+    /// y = A x, chunks of rows in parallel (those of [`Layout::Half`], or
+    /// of `par::MIN_LEN` rows).
     pub fn spmv(&self, x: &[f64], y: &mut [f64]) {
         use rayon::prelude::*;
-        match self.layout {
-            Layout::Full => y
-                .par_iter_mut()
-                .with_min_len(crate::par::MIN_LEN)
-                .enumerate()
-                .for_each(|(i, yi)| {
-                    let (a, b) = (self.row_ptr[i], self.row_ptr[i + 1]);
-                    crate::par::prefetch(&self.col, a + PREFETCH_ENTRIES);
-                    crate::par::prefetch(&self.val, a + PREFETCH_ENTRIES);
-                    *yi = row_dot(&self.val[a..b], &self.col[a..b], x);
-                }),
-            Layout::Half { chunk } => y
-                .par_chunks_mut(chunk)
-                .enumerate()
-                .for_each(|(c, y)| self.half_product(c * chunk, x, y)),
-        }
+        let chunk = self.chunk_or(crate::par::MIN_LEN);
+        y.par_chunks_mut(chunk)
+            .enumerate()
+            .for_each(|(c, y)| self.product_rows(c * chunk, x, y));
     }
 
     /// The rows o .. o + y.len() of A x. For [`Layout::Half`], `o` must
@@ -167,6 +156,16 @@ impl<V: Entry> Csr<V> {
         match self.layout {
             Layout::Full => full,
             Layout::Half { chunk } => chunk,
+        }
+    }
+
+    /// The end of the rows that row i's entries also stand for: an entry
+    /// (i, j) with i < j < `mirror_end(i)` is A_ji as well. The end of i's
+    /// chunk in [`Layout::Half`]; i + 1 (no such j) in [`Layout::Full`].
+    pub(crate) fn mirror_end(&self, i: usize) -> usize {
+        match self.layout {
+            Layout::Full => i + 1,
+            Layout::Half { chunk } => ((i / chunk + 1) * chunk).min(self.n),
         }
     }
 
@@ -217,14 +216,15 @@ impl<V: Entry> Csr<V> {
         }
     }
 
-    /// 1 / A_ii for every row, into `out` (the Jacobi preconditioner).
-    pub fn inverse_diagonal(&self, out: &mut Vec<f64>) {
+    /// 1 / A_ii for every row, into `out`, rounded to `T` (the Jacobi
+    /// preconditioner).
+    pub fn inverse_diagonal<T: Entry>(&self, out: &mut Vec<T>) {
         use rayon::prelude::*;
-        out.resize(self.n, 0.0);
+        out.resize(self.n, T::default());
         out.par_iter_mut()
             .with_min_len(crate::par::MIN_LEN)
             .enumerate()
-            .for_each(|(i, d)| *d = 1.0 / self.diag(i));
+            .for_each(|(i, d)| *d = T::from_f64(1.0 / self.diag(i)));
     }
 
     pub fn nnz(&self) -> usize {
