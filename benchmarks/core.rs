@@ -10,6 +10,13 @@
 //! which a second rayon worker has nothing to do, on one and on two
 //! threads. The time per iteration includes the serial stretch.
 //!
+//! `stream` measures what a second thread gives a pass of the PCG kind
+//! (y = a y + b x with the dot x . y, 24 bytes a value, three arrays) at
+//! 5e3 values (in cache: the cost of the fork-join itself), 2.6e5 (in L3)
+//! and 4e6 (in DRAM: memory bandwidth), one pass after another; `handoff`'s
+//! `long_loop` case, a 2.5 ms loop of arithmetic, shows what two threads
+//! give where neither applies.
+//!
 //! Everything runs inside a one-thread rayon pool, as a run does: called
 //! from outside a pool, every parallel loop would hand its work to a pool
 //! thread and wait, which measured 2-3x slower for the PCG at 1.5e3
@@ -95,8 +102,15 @@ fn handoff(c: &mut Criterion) {
             .num_threads(threads)
             .build()
             .unwrap();
-        for gap_us in [0u64, 50] {
-            let id = BenchmarkId::new(format!("{threads}_threads"), format!("gap_{gap_us}us"));
+        // (serial gap in us, square roots per value): the 25 us loop after
+        // no gap or a 50 us one, and the long loop of arithmetic.
+        for (gap_us, rounds) in [(0u64, 4), (50, 4), (0, 400)] {
+            let case = if rounds == 4 {
+                format!("gap_{gap_us}us")
+            } else {
+                "long_loop".into()
+            };
+            let id = BenchmarkId::new(format!("{threads}_threads"), case);
             // The whole measurement inside the pool: from outside, every
             // iteration would be a hand-off of its own.
             g.bench_function(id, |b| {
@@ -111,7 +125,7 @@ fn handoff(c: &mut Criterion) {
                         }
                         v.par_chunks_mut(256).for_each(|c| {
                             for x in c.iter_mut() {
-                                for _ in 0..4 {
+                                for _ in 0..rounds {
                                     *x = (*x * 1.000_000_1 + 1e-9).sqrt();
                                 }
                             }
@@ -124,5 +138,43 @@ fn handoff(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, neighbour_search, ppe_solve, handoff);
+fn stream(c: &mut Criterion) {
+    use rayon::prelude::*;
+    let mut g = c.benchmark_group("stream");
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for n in [5_000usize, 260_000, 4_000_000] {
+            // Chunks as the Jacobi solvers' passes take them.
+            let ch = n.div_ceil(32).max(256);
+            let x = vec![0.5f64; n];
+            let mut y = vec![1.0f64; n];
+            let mut partials = vec![0.0f64; n.div_ceil(ch)];
+            let id = BenchmarkId::new(format!("{threads}_threads"), n);
+            g.bench_function(id, |b| {
+                pool.install(|| {
+                    b.iter(|| {
+                        y.par_chunks_mut(ch)
+                            .zip(x.par_chunks(ch))
+                            .zip(partials.par_iter_mut())
+                            .for_each(|((y, x), s)| {
+                                let mut sum = 0.0;
+                                for (y, x) in y.iter_mut().zip(x) {
+                                    *y = 0.999 * *y + 1e-3 * x;
+                                    sum += *y * x;
+                                }
+                                *s = sum;
+                            });
+                        partials.iter().sum::<f64>()
+                    })
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, neighbour_search, ppe_solve, handoff, stream);
 criterion_main!(benches);
