@@ -3,7 +3,9 @@
 # case B (design head, q = 0.0252 m2/s) with each wall treatment and both
 # gradient forms of the seed variant, and case A (q = 0.0467 m2/s) with the
 # curved and staircase walls, and case B with curved walls at Hd/l0 = 20.
-# Two runs at a time, one thread each; about 40 minutes on 2 cores.
+# Also case A and B with curved walls and the PPE solved to 1e-7, 1e-8 and
+# 1e-10 instead of the default 1e-6. Two runs at a time, one thread each;
+# about 17 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo build --release --quiet
@@ -18,6 +20,13 @@ for case in b a; do
 done
 jobs+=("run benchmarks/ogee_b.toml --variant variants/seed.toml --set wall=\"wall_weight\" --threads 1 --out $out/b_wall_weight")
 jobs+=("run benchmarks/ogee_b.toml --variant variants/seed_toyoda.toml --threads 1 --out $out/b_curved_toyoda")
+# The PPE tolerance check: case A and B, curved walls, solved to 1e-7,
+# 1e-8 and 1e-10 instead of the default 1e-6.
+for case in b a; do
+  for tol in 1e-7 1e-8 1e-10; do
+    jobs+=("run benchmarks/ogee_$case.toml --variant variants/seed.toml --set tolerance=$tol --set snapshot_times=[] --threads 1 --out $out/${case}_curved_tol$tol")
+  done
+done
 # The resolution check, Hd/l0 = 20 (about 25 CPU-minutes; no snapshots).
 jobs+=("run benchmarks/ogee_b.toml --variant variants/seed.toml --set hd_over_l0=20 --set snapshot_times=[] --threads 1 --out $out/b_curved_hd20")
 printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} sh -c "$bin {} | tail -n 2"
