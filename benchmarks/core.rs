@@ -11,11 +11,12 @@
 //! threads. The time per iteration includes the serial stretch.
 //!
 //! `stream` measures what a second thread gives a pass of the PCG kind
-//! (y = a y + b x with the dot x . y, 24 bytes a value, three arrays) at
+//! (y = a y + b x with the dot x . y: x read, y read and written, 24 bytes
+//! a value) at
 //! 5e3 values (in cache: the cost of the fork-join itself), 2.6e5 (in L3)
 //! and 4e6 (in DRAM: memory bandwidth), one pass after another; `handoff`'s
-//! `long_loop` case, a 2.5 ms loop of arithmetic, shows what two threads
-//! give where neither applies.
+//! `long_loop` case, 400 square roots a value (about 18 ms on one thread
+//! here), shows what two threads give where neither applies.
 //!
 //! Everything runs inside a one-thread rayon pool, as a run does: called
 //! from outside a pool, every parallel loop would hand its work to a pool

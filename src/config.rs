@@ -265,7 +265,8 @@ impl Default for Variant {
             // 1e-4 the tank pressure error and the dam-break errors do not
             // move beyond their run-to-run spread; 1e-6 needs about 30 %
             // fewer iterations than the spec's 1e-8. Not so on the ogee:
-            // its C comes out about 1.5 % low at 1e-6 (reports/ogee).
+            // its C comes out 1.4-1.6 % below the lowest of 1e-7, 1e-8
+            // and 1e-10 at 1e-6 (reports/ogee).
             tolerance: 1e-6,
             max_iterations: None,
             coarse_cell: 4.0,

@@ -27,7 +27,7 @@ for case in b a; do
     jobs+=("run benchmarks/ogee_$case.toml --variant variants/seed.toml --set tolerance=$tol --set snapshot_times=[] --threads 1 --out $out/${case}_curved_tol$tol")
   done
 done
-# The resolution check, Hd/l0 = 20 (about 25 CPU-minutes; no snapshots).
+# The resolution check, Hd/l0 = 20 (about 9 CPU-minutes; no snapshots).
 jobs+=("run benchmarks/ogee_b.toml --variant variants/seed.toml --set hd_over_l0=20 --set snapshot_times=[] --threads 1 --out $out/b_curved_hd20")
 printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} sh -c "$bin {} | tail -n 2"
 keys=variant,wall,gradient,l0,particles,diverged,steady,steady_time,t_final,head_over_hd,discharge_coefficient,cd,q_section_x0,q_section_x2hd,mass_balance_error,wall_pressure_roughness,steps,ppe_iterations_mean,wall_seconds

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates reports/stability/: four sweeps and their reports, about
-# 15 minutes on 2 cores.
+# 6 minutes on 2 cores.
 #   courant/       kernel x gradient x cfl on the tank and the dam break (stability maps)
 #   perturbation/  kernel x gradient x initial perturbation x beta on the tank
 #   long/          60 s tank runs, kernel x gradient (drift.svg per run)
