@@ -81,14 +81,27 @@ pub struct BoxDomain {
 }
 
 impl Domain for BoxDomain {
+    /// The walls end at `top`: above it there is no solid, so a splash that
+    /// rises past the top beside (or over) a side wall is in the air, not in
+    /// the wall. (Until 2026-12-14 this phi treated the side walls as
+    /// infinitely tall, and the dam break's run-up, which climbs to about
+    /// twice the tank height at H/l0 = 100, was stopped by the penetration
+    /// rule of §6.5 for particles a spacing beside the wall line above its
+    /// top.)
     fn phi(&self, p: Vec2) -> Real {
-        let (x, y, w) = (p[0], p[1], self.width);
-        if (0.0..=w).contains(&x) && y >= 0.0 {
-            x.min(w - x).min(y)
+        let (x, y, w, top) = (p[0], p[1], self.width, self.top);
+        if y <= top {
+            return self.tall_walls_phi(p);
+        }
+        if x <= 0.0 || x >= w {
+            // Straight above a wall: its top face is the nearest solid.
+            y - top
         } else {
-            let dx = (-x).max(x - w).max(0.0);
-            let dy = (-y).max(0.0);
-            -(dx * dx + dy * dy).sqrt()
+            // Above the opening: the nearer wall's top corner.
+            let dy = y - top;
+            (x * x + dy * dy)
+                .sqrt()
+                .min(((w - x) * (w - x) + dy * dy).sqrt())
         }
     }
 
@@ -99,6 +112,18 @@ impl Domain for BoxDomain {
 }
 
 impl BoxDomain {
+    /// The signed distance as if the side walls went on upward forever.
+    fn tall_walls_phi(&self, p: Vec2) -> Real {
+        let (x, y, w) = (p[0], p[1], self.width);
+        if (0.0..=w).contains(&x) && y >= 0.0 {
+            x.min(w - x).min(y)
+        } else {
+            let dx = (-x).max(x - w).max(0.0);
+            let dy = (-y).max(0.0);
+            -(dx * dx + dy * dy).sqrt()
+        }
+    }
+
     /// Adds the staircase floor and side walls (N_d dummy layers) of this
     /// tank, on the lattice whose fluid points are ((i + 1/2) l0, (j + 1/2) l0).
     /// A column of water `width` x `height` at rest against the left wall:
@@ -143,8 +168,12 @@ impl BoxDomain {
         let ny = (self.top / l0).round() as usize;
         let off = (nd + 1) as Real;
         let top = self.top;
+        // Built from the tall walls' phi, cut at `top`: the top row of each
+        // side wall stays a dummy row, as in every run before the open top
+        // entered `phi` (the open air above it would make it a wall row and
+        // change every tank and dam-break run). [PROJ]
         staircase(
-            self,
+            &TallWalls(*self),
             [(-off + 0.5) * l0, (-off + 0.5) * l0],
             l0,
             (nx + 2 * (nd + 1), ny + nd + 1),
@@ -152,5 +181,18 @@ impl BoxDomain {
             |q| q[1] < top,
             out,
         )
+    }
+}
+
+/// A [`BoxDomain`] whose side walls go on upward forever (the wall build).
+struct TallWalls(BoxDomain);
+
+impl Domain for TallWalls {
+    fn phi(&self, p: Vec2) -> Real {
+        self.0.tall_walls_phi(p)
+    }
+
+    fn bounds(&self) -> (Vec2, Vec2) {
+        self.0.bounds()
     }
 }

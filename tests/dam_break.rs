@@ -144,3 +144,36 @@ fn malformed_reference_csvs_are_refused_with_the_column_named() {
             .is_empty()
     );
 }
+
+/// The side walls end at the tank's top: a splash beside a wall line but
+/// above its top is in the air (phi > 0), the same point below the top is
+/// inside the wall, and phi is continuous across the top. Before this,
+/// the walls were infinitely tall in phi and the H/l0 = 100 dam break
+/// stopped by the penetration rule when its run-up (about twice the tank
+/// height) passed a spacing beside the far wall above its top.
+#[test]
+fn open_top_walls_end_at_the_tank_height() {
+    use mpsbench::boundary::{BoxDomain, Domain};
+    let (w, top, l0) = (0.2286, 0.17145, 0.05715 / 50.0);
+    let d = BoxDomain { width: w, top };
+    // One spacing beside the far wall line, above and below the top.
+    let above = d.phi([w + l0, top + 100.0 * l0]);
+    assert!(
+        (above - 100.0 * l0).abs() < 1e-12,
+        "above the wall top: {above}"
+    );
+    let below = d.phi([w + l0, top - 10.0 * l0]);
+    assert!((below + l0).abs() < 1e-12, "inside the wall: {below}");
+    // Above the opening: the distance to the nearer top corner.
+    let p = [0.25 * w, top + 3.0 * l0];
+    let corner = (p[0] * p[0] + 9.0 * l0 * l0).sqrt();
+    assert!((d.phi(p) - corner).abs() < 1e-12);
+    // Continuous across y = top, inside and beside the tank.
+    for x in [0.3 * l0, 0.5 * w, w - 2.0 * l0, w + 0.7 * l0, -1.5 * l0] {
+        let (a, b) = (d.phi([x, top - 1e-9]), d.phi([x, top + 1e-9]));
+        assert!(
+            (a - b).abs() < 1e-8 || (a <= 0.0 && b >= 0.0),
+            "x = {x}: {a} vs {b}"
+        );
+    }
+}
