@@ -147,7 +147,8 @@ fn malformed_reference_csvs_are_refused_with_the_column_named() {
 
 /// The side walls end at the tank's top: a splash beside a wall line but
 /// above its top is in the air (phi > 0), the same point below the top is
-/// inside the wall, and phi is continuous across the top. Before this,
+/// inside the wall, and across the top phi is continuous above the opening
+/// and changes sign at a wall's top face. Before this,
 /// the walls were infinitely tall in phi and the H/l0 = 100 dam break
 /// stopped by the penetration rule when its run-up (about twice the tank
 /// height) passed a spacing beside the far wall above its top.
@@ -168,7 +169,7 @@ fn open_top_walls_end_at_the_tank_height() {
     let p = [0.25 * w, top + 3.0 * l0];
     let corner = (p[0] * p[0] + 9.0 * l0 * l0).sqrt();
     assert!((d.phi(p) - corner).abs() < 1e-12);
-    // Continuous across y = top, inside and beside the tank.
+    // Across y = top: continuous inside, a sign change at a wall's top.
     for x in [0.3 * l0, 0.5 * w, w - 2.0 * l0, w + 0.7 * l0, -1.5 * l0] {
         let (a, b) = (d.phi([x, top - 1e-9]), d.phi([x, top + 1e-9]));
         assert!(
