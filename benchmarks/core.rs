@@ -31,15 +31,15 @@ use mpsbench::scenes::tank::{build, example_ppe_at, TankConfig};
 
 const SIZES: [f64; 3] = [40.0, 80.0, 160.0];
 
-fn one_thread() -> rayon::ThreadPool {
+fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
+        .num_threads(threads)
         .build()
         .unwrap()
 }
 
 fn neighbour_search(c: &mut Criterion) {
-    let pool = one_thread();
+    let pool = pool(1);
     let mut g = c.benchmark_group("neighbour_search");
     for h in SIZES {
         let cfg = TankConfig {
@@ -62,7 +62,7 @@ fn neighbour_search(c: &mut Criterion) {
 }
 
 fn ppe_solve(c: &mut Criterion) {
-    let pool = one_thread();
+    let pool = pool(1);
     let mut g = c.benchmark_group("ppe_solve");
     g.sample_size(10);
     for h in SIZES {
@@ -99,10 +99,7 @@ fn handoff(c: &mut Criterion) {
     let mut g = c.benchmark_group("handoff");
     let mut v = vec![1.0f64; 7000];
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = pool(threads);
         // (serial gap in us, square roots per value): the 25 us loop after
         // no gap or a 50 us one, and the long loop of arithmetic.
         for (gap_us, rounds) in [(0u64, 4), (50, 4), (0, 400)] {
@@ -143,10 +140,7 @@ fn stream(c: &mut Criterion) {
     use rayon::prelude::*;
     let mut g = c.benchmark_group("stream");
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = pool(threads);
         for n in [5_000usize, 260_000, 4_000_000] {
             // Chunks as the Jacobi solvers' passes take them.
             let ch = n.div_ceil(32).max(256);

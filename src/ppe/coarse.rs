@@ -139,8 +139,7 @@ impl Coarse {
             // stands for (j, i) too, which goes to the opposite slot
             // (8 - d) of j's aggregate; one unsigned comparison.
             let later = a.mirror_end(i) - i - 1;
-            crate::par::prefetch(&a.col, a.row_ptr[i] + super::PREFETCH_ENTRIES);
-            crate::par::prefetch(&a.val, a.row_ptr[i] + super::PREFETCH_ENTRIES);
+            a.prefetch_entries(a.row_ptr[i]);
             // Four partial stencils, entry by entry in turn: most entries of
             // a row land on the same slot (the own aggregate), and adding
             // them into one array made every add wait for the previous one;

@@ -141,8 +141,7 @@ impl<V: Entry> Csr<V> {
             Layout::Full => {
                 for (k, yi) in y.iter_mut().enumerate() {
                     let (a, b) = (self.row_ptr[o + k], self.row_ptr[o + k + 1]);
-                    crate::par::prefetch(&self.col, a + PREFETCH_ENTRIES);
-                    crate::par::prefetch(&self.val, a + PREFETCH_ENTRIES);
+                    self.prefetch_entries(a);
                     *yi = row_dot(&self.val[a..b], &self.col[a..b], x);
                 }
             }
@@ -157,6 +156,14 @@ impl<V: Entry> Csr<V> {
             Layout::Full => full,
             Layout::Half { chunk } => chunk,
         }
+    }
+
+    /// Prefetches the columns and values [`PREFETCH_ENTRIES`] entries past
+    /// entry k, for the passes that walk the rows in order.
+    #[inline(always)]
+    pub(crate) fn prefetch_entries(&self, k: usize) {
+        crate::par::prefetch(&self.col, k + PREFETCH_ENTRIES);
+        crate::par::prefetch(&self.val, k + PREFETCH_ENTRIES);
     }
 
     /// The end of the rows that row i's entries also stand for: an entry
@@ -188,8 +195,7 @@ impl<V: Entry> Csr<V> {
             let (ra, rb) = (self.row_ptr[i], self.row_ptr[i + 1]);
             let (val, col) = (&self.val[ra..rb], &self.col[ra..rb]);
             let xi = x[i];
-            crate::par::prefetch(&self.col, ra + PREFETCH_ENTRIES);
-            crate::par::prefetch(&self.val, ra + PREFETCH_ENTRIES);
+            self.prefetch_entries(ra);
             // Rows i + 1 .. e of this chunk, as one unsigned comparison.
             let later = e - i - 1;
             let mut term = |v: V, j: u32| {
