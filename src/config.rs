@@ -549,7 +549,7 @@ pub fn enum_name<T: Serialize>(value: &T) -> String {
 }
 
 /// Everything that determines a run, after files, overrides and validation.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RunConfig {
     pub scene: SceneConfig,
     pub variant: Variant,

@@ -7,7 +7,7 @@
 
 use crate::math::Real;
 use crate::particles::{Flag, Kind};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The neighbour part of the per-step checks for one fluid particle: the
 /// squared distance to its nearest neighbour (close pairs, §6.5) and
@@ -75,7 +75,7 @@ pub struct Limits {
 }
 
 /// Warning counts over the run, per check.
-#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct Warnings {
     pub ppe_not_converged: usize,
     pub speed: usize,
@@ -89,7 +89,7 @@ pub struct Warnings {
 }
 
 /// The verdict that stops a run.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Divergence {
     pub reason: String,
     pub step: usize,
@@ -119,7 +119,7 @@ pub fn rule_of(reason: &str) -> &'static str {
 }
 
 /// Consecutive-step counters and warning totals.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Guard {
     ppe_fail_run: usize,
     speed_run: usize,

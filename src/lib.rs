@@ -19,6 +19,7 @@
 //! ```
 
 pub mod boundary;
+pub mod checkpoint;
 pub mod config;
 pub mod curve;
 pub mod diagnostics;

@@ -47,34 +47,16 @@ enum Command {
     /// prints a one-line summary. While it runs, the time series and frames
     /// are streamed to .DIR.running-PID/ beside DIR, renamed to DIR at the
     /// end. A diverged run still writes its results (`diverged` and
-    /// `diverged_reason` in metrics.json) and exits 0.
+    /// `diverged_reason` in metrics.json) and exits 0. With
+    /// --checkpoint-every a killed run goes on with `run --resume DIR`.
     Run(RunArgs),
     /// Run a sweep: every run of SWEEP.toml into DIR/runs/<id>/, in parallel,
     /// skipping runs already complete (run it again to resume).
     ///
     /// Each run's id is a stable hash of its resolved configuration. Results
-    /// are written atomically, so a killed sweep leaves no half-valid run.
-    Sweep {
-        /// Sweep file, e.g. variants/sweeps/quick.toml.
-        sweep: PathBuf,
-        /// Results folder (shared by all shards).
-        #[arg(long)]
-        out: PathBuf,
-        /// Runs at the same time (default 1); threads per run = cores / jobs.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
-        /// Run only the K-th of N deterministic slices, e.g. --shard 2/4.
-        #[arg(long, value_name = "K/N")]
-        shard: Option<String>,
-        /// List the runs (id, scene, axis values) and exit without running.
-        #[arg(long)]
-        dry_run: bool,
-        /// Remove the runs under DIR/runs/ that are not runs of this sweep
-        /// or came from a binary of another commit, then run what is
-        /// missing (without it such a folder is refused).
-        #[arg(long)]
-        fresh: bool,
-    },
+    /// are written atomically, so a killed sweep leaves no half-valid run,
+    /// and a run killed half-way goes on from its last checkpoint.
+    Sweep(SweepArgs),
     /// Write DIR/results.csv and DIR/report.md (with SVG figures) from the
     /// result folders of a sweep; never re-runs physics.
     Report {
@@ -143,24 +125,63 @@ enum Command {
 }
 
 #[derive(clap::Args)]
+struct SweepArgs {
+    /// Sweep file, e.g. variants/sweeps/quick.toml.
+    sweep: PathBuf,
+    /// Results folder (shared by all shards).
+    #[arg(long)]
+    out: PathBuf,
+    /// Runs at the same time (default 1); threads per run = cores / jobs.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Run only the K-th of N deterministic slices, e.g. --shard 2/4.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// List the runs (id, scene, axis values) and exit without running.
+    #[arg(long)]
+    dry_run: bool,
+    /// Remove the runs under DIR/runs/ that are not runs of this sweep
+    /// or came from a binary of another commit, then run what is
+    /// missing (without it such a folder is refused).
+    #[arg(long)]
+    fresh: bool,
+    /// Seconds of wall time between each run's checkpoints (0 = none):
+    /// a sweep killed and run again resumes its half-done runs from
+    /// them instead of starting them over.
+    #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+    checkpoint_every: f64,
+}
+
+#[derive(clap::Args)]
 struct RunArgs {
     /// Scene file, e.g. benchmarks/tank.toml.
-    scene: PathBuf,
+    #[arg(required_unless_present = "resume")]
+    scene: Option<PathBuf>,
     /// Variant file, e.g. variants/toyoda.toml (default: the built-in
     /// defaults, the same as variants/default.toml).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "resume")]
     variant: Option<PathBuf>,
     /// Override any key of the scene or variant by the name it has there,
     /// dotted for nested tables: --set t_end=1.0 --set kernel=wendland
     /// --set collision.enabled=false. Prefix scene. or variant. when a
     /// name exists in both. Repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
     sets: Vec<String>,
     /// Output folder: created, or replaced when it is a result folder this
     /// program wrote (its .mpsbench-run.json lists every file in it);
     /// any other non-empty folder is refused.
-    #[arg(long)]
-    out: PathBuf,
+    #[arg(long, required_unless_present = "resume", conflicts_with = "resume")]
+    out: Option<PathBuf>,
+    /// Keep a checkpoint of the whole run state every SECONDS of wall time
+    /// in the working folder .DIR.running-PID/ (replaced atomically; 0 =
+    /// none). A killed run then goes on with --resume DIR.
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0)]
+    checkpoint_every: f64,
+    /// Go on with a killed run of --out DIR from its last checkpoint (the
+    /// configuration, frames and reference are the checkpoint's); the
+    /// results are those of a run that never stopped, timings aside.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["frames", "reference"])]
+    resume: Option<PathBuf>,
     /// Replace --out even when mpsbench did not write it (deletes
     /// everything in it).
     #[arg(long)]
@@ -192,14 +213,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(args) => report_err(run_cmd(args)),
-        Command::Sweep {
-            sweep,
-            out,
-            jobs,
-            shard,
-            dry_run,
-            fresh,
-        } => report_err(sweep_cmd(sweep, out, jobs, shard, dry_run, fresh)),
+        Command::Sweep(args) => report_err(sweep_cmd(args)),
         Command::Report { dir } => report_err(
             mpsbench::harness::report::write_report(&dir)
                 .map(|r| {
@@ -253,9 +267,51 @@ fn cores() -> usize {
         .unwrap_or(1)
 }
 
+/// A killed run to go on with: its working folder and checkpoint.
+struct Resume {
+    work: PathBuf,
+    ckpt: mpsbench::checkpoint::Checkpoint,
+}
+
 fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
-    let cfg = RunConfig::load(&a.scene, a.variant.as_deref(), &a.sets)?;
-    let reference = match &a.reference {
+    anyhow::ensure!(
+        a.checkpoint_every >= 0.0 && a.checkpoint_every.is_finite(),
+        "--checkpoint-every {}: allowed: seconds >= 0 (0 = no checkpoints)",
+        a.checkpoint_every
+    );
+    let (cfg, out_dir, resume) = match (&a.resume, &a.scene, &a.out) {
+        (Some(dir), _, _) => {
+            let work = output::find_checkpoint(dir)?;
+            let path = work.join(mpsbench::checkpoint::FILE);
+            let ckpt = mpsbench::checkpoint::Checkpoint::read(&path)?;
+            ckpt.check_build(&path)?;
+            let cfg = ckpt.config(&path)?;
+            note!(
+                "resuming {} from its checkpoint at t = {:.4} s (step {}) in {}",
+                dir.display(),
+                ckpt.t,
+                ckpt.step,
+                work.display()
+            );
+            (cfg, dir.clone(), Some(Resume { work, ckpt }))
+        }
+        (None, Some(scene), Some(out)) => (
+            RunConfig::load(scene, a.variant.as_deref(), &a.sets)?,
+            out.clone(),
+            None,
+        ),
+        _ => anyhow::bail!("give a scene file and --out DIR, or --resume DIR"),
+    };
+    let (frames, reference) = match &resume {
+        Some(r) => (r.ckpt.frames, r.ckpt.reference.clone()),
+        None => (a.frames, read_reference(&a, &cfg)?),
+    };
+    run_cfg(&a, &cfg, &out_dir, frames, reference, resume)
+}
+
+/// `--reference`: the profile, checked against the scene.
+fn read_reference(a: &RunArgs, cfg: &RunConfig) -> anyhow::Result<Option<Vec<(f64, f64)>>> {
+    Ok(match &a.reference {
         Some(path) => {
             anyhow::ensure!(
                 cfg.scene.name() == "ogee",
@@ -277,8 +333,21 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
             Some(profile)
         }
         None => None,
-    };
-    if let Some(n) = a.threads {
+    })
+}
+
+fn run_cfg(
+    a: &RunArgs,
+    cfg: &RunConfig,
+    out: &std::path::Path,
+    frames: usize,
+    reference: Option<Vec<(f64, f64)>>,
+    resume: Option<Resume>,
+) -> anyhow::Result<()> {
+    let threads = a.threads.or(resume
+        .as_ref()
+        .and_then(|r| r.ckpt.threads.map(|n| n.min(cores()))));
+    if let Some(n) = threads {
         anyhow::ensure!(
             (1..=cores()).contains(&n),
             "--threads {n}: allowed 1..={} (the cores of this machine; more threads only wait for each other)",
@@ -290,12 +359,12 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
         "--progress-every {}: allowed: seconds >= 0",
         a.progress_every
     );
-    let est = resources::estimate(&cfg, a.frames);
+    let est = resources::estimate(cfg, frames);
     note!(
         "estimate: {:.3e} particles, about {} of memory{}, at least {:.3e} steps",
         est.particles,
         resources::human_bytes(est.memory_bytes),
-        if a.frames > 0 {
+        if frames > 0 {
             format!(
                 ", up to {} of frames",
                 resources::human_bytes(est.frame_bytes)
@@ -309,7 +378,7 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
         resources::check(
             &est,
             resources::available_memory_bytes(),
-            resources::free_disk_bytes(&a.out),
+            resources::free_disk_bytes(out),
         )
         .map_err(|why| {
             anyhow::anyhow!(
@@ -318,15 +387,28 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
         })?;
     }
     let opts = RunOptions {
-        threads: a.threads,
-        frames: a.frames,
+        threads,
+        frames,
         reference: reference.as_deref(),
+        resume: resume.as_ref().map(|r| r.ckpt.state.as_slice()),
     };
-    let mut writer = output::RunWriter::create(&a.out, a.force)?;
+    let mut writer = match &resume {
+        Some(r) => output::RunWriter::resume(out, a.force, &r.work, &r.ckpt)?,
+        None => output::RunWriter::create(out, a.force)?,
+    };
+    // A resumed run keeps checkpointing as often as the run it continues,
+    // unless told otherwise.
+    let every_ck = match &resume {
+        Some(r) if a.checkpoint_every == 0.0 => r.ckpt.every_seconds,
+        _ => a.checkpoint_every,
+    };
+    if every_ck > 0.0 {
+        writer.checkpoint_every(every_ck, cfg, &opts);
+    }
     note!(
         "writing to {} as the run goes (renamed to {} at the end)",
         writer.working_dir().display(),
-        a.out.display()
+        out.display()
     );
     let terminal = std::io::stderr().is_terminal();
     let bar = if terminal {
@@ -344,6 +426,9 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
     let start = std::time::Instant::now();
     let mut last_line = 0.0;
     let every = a.progress_every;
+    let from = resume
+        .as_ref()
+        .map_or((0.0, 0), |r| (r.ckpt.t, r.ckpt.step));
     let progress = |p: run::Progress| {
         bar.set_position((1000.0 * p.t / p.t_end).min(1000.0) as u64);
         bar.set_message(format!(
@@ -353,11 +438,11 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
         let wall = start.elapsed().as_secs_f64();
         if !terminal && every > 0.0 && wall - last_line >= every {
             last_line = wall;
-            note!("{}", progress_line(&p, wall));
+            note!("{}", progress_line(&p, wall, from));
         }
     };
     let result = run::run_observed(
-        &cfg,
+        cfg,
         opts,
         &mut output::Streaming {
             writer: &mut writer,
@@ -365,25 +450,25 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
         },
     )?;
     bar.finish_and_clear();
-    writer.finish(&cfg, &result)?;
+    writer.finish(cfg, &result)?;
     let m = result.metrics();
     let written = m
         .get("frames_written")
         .and_then(|v| v.as_u64())
         .unwrap_or(0);
-    if (written as usize) < a.frames && result.divergence.is_none() {
+    if (written as usize) < frames && result.divergence.is_none() {
         let get = |k: &str| m.get(k).and_then(|v| v.as_f64()).unwrap_or(0.0);
         let (t_final, steps) = (get("t_final"), get("steps"));
         if t_final < cfg.scene.t_end() - 1e-9 {
             note!(
                 "warning: --frames {}: the run stopped at t = {t_final:.3} s, before t_end = {} s (steady state); wrote {written} frames",
-                a.frames,
+                frames,
                 cfg.scene.t_end()
             );
         } else {
             note!(
                 "warning: --frames {}: the run had {steps} steps; wrote {written} frames, at most one per step",
-                a.frames
+                frames
             );
         }
     }
@@ -394,15 +479,18 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
         _ => "steps",
     };
     say!("{}", result.summary(headline));
-    say!("results in {}", a.out.display());
+    say!("results in {}", out.display());
     Ok(())
 }
 
 /// One progress line for a log: simulated time, steps, speed, time left.
-fn progress_line(p: &run::Progress, wall: f64) -> String {
+/// `from`: the simulated time and step this process started at (not 0
+/// for a resumed run), so that the speed and the time left are its own.
+fn progress_line(p: &run::Progress, wall: f64, from: (f64, usize)) -> String {
     let frac = (p.t / p.t_end).clamp(0.0, 1.0);
-    let left = if frac > 0.0 {
-        wall * (1.0 - frac) / frac
+    let done = ((p.t - from.0) / (p.t_end - from.0).max(1e-12)).clamp(0.0, 1.0);
+    let left = if done > 0.0 {
+        wall * (1.0 - done) / done
     } else {
         f64::NAN
     };
@@ -412,7 +500,7 @@ fn progress_line(p: &run::Progress, wall: f64) -> String {
         p.t_end,
         100.0 * frac,
         p.step,
-        p.particles as f64 * p.step as f64 / wall.max(1e-9),
+        p.particles as f64 * p.step.saturating_sub(from.1) as f64 / wall.max(1e-9),
         if left.is_finite() {
             format!("{:.0} s", left)
         } else {
@@ -442,16 +530,22 @@ fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
     Ok((k, n))
 }
 
-fn sweep_cmd(
-    sweep: PathBuf,
-    out: PathBuf,
-    jobs: usize,
-    shard: Option<String>,
-    dry_run: bool,
-    fresh: bool,
-) -> anyhow::Result<()> {
+fn sweep_cmd(args: SweepArgs) -> anyhow::Result<()> {
+    let SweepArgs {
+        sweep,
+        out,
+        jobs,
+        shard,
+        dry_run,
+        fresh,
+        checkpoint_every,
+    } = args;
     use mpsbench::harness::{runner, sweep::SweepFile};
     anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+    anyhow::ensure!(
+        checkpoint_every >= 0.0 && checkpoint_every.is_finite(),
+        "--checkpoint-every {checkpoint_every}: allowed: seconds >= 0 (0 = no checkpoints)"
+    );
     let shard = shard.as_deref().map(parse_shard).transpose()?;
     let file = SweepFile::read(&sweep)?;
     let plan = file.expand(&sweep)?;
@@ -522,6 +616,11 @@ fn sweep_cmd(
                 say(format!("{to_run} runs to do, {skipped} already complete"));
             }
             runner::SweepEvent::Started { .. } => s.0 += 1,
+            runner::SweepEvent::Resumed { id, t, step } => {
+                say(format!(
+                    "run {id}: resumed from its checkpoint at t = {t:.4} s (step {step})"
+                ));
+            }
             runner::SweepEvent::Finished {
                 id,
                 diverged,
@@ -556,7 +655,12 @@ fn sweep_cmd(
     let summary = runner::run_sweep(
         &plan,
         &out,
-        runner::SweepOptions { jobs, cores, shard },
+        runner::SweepOptions {
+            jobs,
+            cores,
+            shard,
+            checkpoint_every,
+        },
         &events,
     )?;
     bar.finish_and_clear();

@@ -11,6 +11,8 @@
 //! comes out in a fixed order (cell by cell, particle id within a cell), so
 //! runs are bit-reproducible whatever the thread count.
 
+use serde::{Deserialize, Serialize};
+
 use crate::math::{norm2, sub, Real, Vec2};
 use crate::par::{offsets_from_counts, Disjoint};
 use rayon::prelude::*;
@@ -202,11 +204,13 @@ pub const PREFETCH_PAIRS: usize = 512;
 
 /// Neighbour lists in compressed-row form: the neighbours of particle i are
 /// `indices[offsets[i]..offsets[i + 1]]`, all j with r_ij < radius.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct NeighborList {
     pub offsets: Vec<usize>,
     pub indices: Vec<u32>,
     pub radius: Real,
+    /// Scratch of `build` (not part of a checkpoint).
+    #[serde(skip)]
     counts: Vec<usize>,
 }
 

@@ -17,7 +17,7 @@
 //! Scenes without open boundaries have no [`OpenBoundary`], and the solver
 //! does none of this work for them.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::math::{Real, Vec2, G, RHO};
 use crate::particles::{Kind, Particles};
@@ -51,8 +51,17 @@ pub struct OpenBoundary {
     x_start: Vec<Real>,
 }
 
+/// What an open boundary carries from one step to the next, for a
+/// checkpoint: the buffer's position and the counters.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct OpenState {
+    pub x_back: Real,
+    pub counts: OpenCounts,
+    pub crossings: Vec<i64>,
+}
+
 /// Bookkeeping of §6.4.
-#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct OpenCounts {
     /// Inflow particles created after t = 0.
     pub inserted: usize,
@@ -65,6 +74,22 @@ pub struct OpenCounts {
 }
 
 impl OpenBoundary {
+    /// The state a checkpoint keeps (everything else is the scene's setup).
+    pub fn state(&self) -> OpenState {
+        OpenState {
+            x_back: self.x_back,
+            counts: self.counts,
+            crossings: self.crossings.clone(),
+        }
+    }
+
+    /// Puts back a state from [`OpenBoundary::state`].
+    pub fn restore(&mut self, s: OpenState) {
+        self.x_back = s.x_back;
+        self.counts = s.counts;
+        self.crossings = s.crossings;
+    }
+
     /// An inflow of unit discharge `q` (m²/s) through `rows` rows above
     /// `floor`, a buffer of `columns` columns ending half a spacing before
     /// x_in, and an outflow at `x_out`.

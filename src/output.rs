@@ -17,8 +17,9 @@ use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::checkpoint::{self, Checkpoint};
 use crate::config::RunConfig;
-use crate::run::{Observer, Progress, RunOutput};
+use crate::run::{Observer, Progress, RunOptions, RunOutput};
 use crate::vtu::Frame;
 
 /// The marker file of a result folder.
@@ -146,10 +147,21 @@ pub struct RunWriter {
     files: Vec<String>,
     timeseries: Option<fs::File>,
     frames: Vec<(f64, String)>,
+    /// Bytes of the streamed `timeseries.csv` so far.
+    timeseries_bytes: u64,
     /// The first error of a streamed write, reported by `finish`.
     error: Option<OutputError>,
     force: bool,
     finished: bool,
+    checkpoints: Option<Checkpointing>,
+}
+
+/// When the writer keeps a checkpoint, and the checkpoint's fields that do
+/// not change during the run.
+struct Checkpointing {
+    every: std::time::Duration,
+    last: std::time::Instant,
+    meta: Checkpoint,
 }
 
 impl RunWriter {
@@ -187,10 +199,75 @@ impl RunWriter {
             files: Vec::new(),
             timeseries: None,
             frames: Vec::new(),
+            timeseries_bytes: 0,
             error: None,
             force,
             finished: false,
+            checkpoints: None,
         })
+    }
+
+    /// Keeps a checkpoint ([`checkpoint::FILE`] in the working folder,
+    /// replaced atomically) every `seconds` of wall time, from which
+    /// [`RunWriter::resume`] goes on after a kill. `cfg` and `opts` are the
+    /// run's; `seconds` > 0.
+    pub fn checkpoint_every(&mut self, seconds: f64, cfg: &RunConfig, opts: &RunOptions) {
+        let meta = Checkpoint {
+            format: checkpoint::FORMAT,
+            version: env!("CARGO_PKG_VERSION").into(),
+            commit: checkpoint::build_commit(),
+            run_id: crate::harness::sweep::run_id(cfg),
+            config_json: serde_json::to_string(cfg).expect("a configuration serialises"),
+            frames: opts.frames,
+            reference: opts.reference.map(<[_]>::to_vec),
+            threads: opts.threads,
+            every_seconds: seconds,
+            t: 0.0,
+            step: 0,
+            timeseries_bytes: 0,
+            frames_written: Vec::new(),
+            state: Vec::new(),
+        };
+        self.checkpoints = Some(Checkpointing {
+            every: std::time::Duration::from_secs_f64(seconds),
+            last: std::time::Instant::now(),
+            meta,
+        });
+    }
+
+    /// Takes over the working folder `work` of a killed run of `dir`
+    /// (see [`find_checkpoint`]) whose checkpoint is `ckpt`: renames it to
+    /// this process's, cuts the streamed series back to the rows the
+    /// checkpoint accounts for, and goes on writing there. `dir` is checked
+    /// as [`RunWriter::create`] checks it.
+    pub fn resume(
+        dir: &Path,
+        force: bool,
+        work: &Path,
+        ckpt: &Checkpoint,
+    ) -> Result<Self, OutputError> {
+        let mut w = RunWriter::create(dir, force)?;
+        fs::remove_dir_all(&w.work).map_err(io(&w.work))?;
+        fs::rename(work, &w.work).map_err(io(work))?;
+        let ts = w.work.join("timeseries.csv");
+        if ckpt.timeseries_bytes > 0 {
+            let f = fs::OpenOptions::new()
+                .write(true)
+                .open(&ts)
+                .map_err(io(&ts))?;
+            f.set_len(ckpt.timeseries_bytes).map_err(io(&ts))?;
+            drop(f);
+            let f = fs::OpenOptions::new()
+                .append(true)
+                .open(&ts)
+                .map_err(io(&ts))?;
+            w.timeseries = Some(f);
+        } else if ts.exists() {
+            fs::remove_file(&ts).map_err(io(&ts))?;
+        }
+        w.timeseries_bytes = ckpt.timeseries_bytes;
+        w.frames = ckpt.frames_written.clone();
+        Ok(w)
     }
 
     /// The folder the results go to while the run goes.
@@ -208,12 +285,33 @@ impl RunWriter {
         let p = self.work.join("timeseries.csv");
         if self.timeseries.is_none() {
             let mut f = fs::File::create(&p).map_err(io(&p))?;
-            writeln!(f, "{}", header.join(",")).map_err(io(&p))?;
+            let head = header.join(",") + "\n";
+            f.write_all(head.as_bytes()).map_err(io(&p))?;
+            self.timeseries_bytes = head.len() as u64;
             self.timeseries = Some(f);
         }
         let line: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
+        let line = line.join(",") + "\n";
         let f = self.timeseries.as_mut().expect("opened above");
-        writeln!(f, "{}", line.join(",")).map_err(io(&p))
+        f.write_all(line.as_bytes()).map_err(io(&p))?;
+        self.timeseries_bytes += line.len() as u64;
+        Ok(())
+    }
+
+    fn write_checkpoint(&mut self, at: Progress, state: &[u8]) -> Result<(), OutputError> {
+        let Some(c) = &mut self.checkpoints else {
+            return Ok(());
+        };
+        c.last = std::time::Instant::now();
+        let ckpt = Checkpoint {
+            t: at.t,
+            step: at.step,
+            timeseries_bytes: self.timeseries_bytes,
+            frames_written: self.frames.clone(),
+            state: state.to_vec(),
+            ..c.meta.clone()
+        };
+        checkpoint::write_atomic(&self.work, &ckpt.encode()).map_err(io(&self.work))
     }
 
     fn write_frame(&mut self, frame: &Frame) -> Result<(), OutputError> {
@@ -258,6 +356,16 @@ impl RunWriter {
             return Err(e);
         }
         self.timeseries = None;
+        // A finished run needs no checkpoint; its folder holds results only.
+        for name in [
+            checkpoint::FILE.to_string(),
+            format!("{}.tmp", checkpoint::FILE),
+        ] {
+            let p = self.work.join(name);
+            if p.exists() {
+                fs::remove_file(&p).map_err(io(&p))?;
+            }
+        }
         for f in &out.frames {
             self.write_frame(f)?;
         }
@@ -316,6 +424,87 @@ impl Observer for RunWriter {
         self.keep_error(r);
         ok
     }
+
+    fn checkpoint_due(&mut self) -> bool {
+        self.checkpoints
+            .as_ref()
+            .is_some_and(|c| c.last.elapsed() >= c.every)
+    }
+
+    fn checkpoint(&mut self, at: Progress, state: &[u8]) {
+        let r = self.write_checkpoint(at, state);
+        self.keep_error(r);
+    }
+}
+
+/// Whether process `pid` is running: it has a /proc entry and is not a
+/// zombie (killed, not yet reaped by its parent).
+pub fn process_alive(pid: u32) -> bool {
+    match fs::read_to_string(format!("/proc/{pid}/stat")) {
+        // The state follows the command name in parentheses.
+        Ok(stat) => stat
+            .rsplit_once(')')
+            .and_then(|(_, rest)| rest.split_whitespace().next())
+            .is_some_and(|state| !matches!(state, "Z" | "X")),
+        Err(_) => false,
+    }
+}
+
+/// The working folder of a stopped run of `dir` that left a checkpoint:
+/// `.NAME.running-PID/` beside `dir` whose process is gone (no /proc/PID),
+/// the newest when there are several. Refuses when a live process holds
+/// the only ones (the run is still going).
+pub fn find_checkpoint(dir: &Path) -> Result<PathBuf, OutputError> {
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let parent = dir
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let prefix = format!(".{name}.running-");
+    let mut dead = Vec::new();
+    let mut live = Vec::new();
+    if let Ok(entries) = fs::read_dir(parent) {
+        for e in entries.flatten() {
+            let file = e.file_name().to_string_lossy().into_owned();
+            let Some(pid) = file
+                .strip_prefix(&prefix)
+                .and_then(|p| p.parse::<u32>().ok())
+            else {
+                continue;
+            };
+            let ck = e.path().join(checkpoint::FILE);
+            let Ok(modified) = fs::metadata(&ck).and_then(|m| m.modified()) else {
+                continue;
+            };
+            let alive = pid != std::process::id() && process_alive(pid);
+            if alive {
+                live.push(pid);
+            } else {
+                dead.push((modified, e.path()));
+            }
+        }
+    }
+    dead.sort();
+    match dead.pop() {
+        Some((_, p)) => Ok(p),
+        None if !live.is_empty() => Err(OutputError::Format {
+            path: dir.into(),
+            message: format!(
+                "its run is still going (process {}); resume it once it has stopped",
+                live[0]
+            ),
+        }),
+        None => Err(OutputError::Format {
+            path: dir.into(),
+            message: format!(
+                "no checkpoint to resume from: no {prefix}PID/{} beside it (a run keeps one with --checkpoint-every SECONDS)",
+                checkpoint::FILE
+            ),
+        }),
+    }
 }
 
 /// A [`RunWriter`] plus a progress callback: the observer a caller hands
@@ -334,6 +523,12 @@ impl<F: FnMut(Progress) + Send> Observer for Streaming<'_, F> {
     }
     fn frame(&mut self, frame: &Frame) -> bool {
         self.writer.frame(frame)
+    }
+    fn checkpoint_due(&mut self) -> bool {
+        self.writer.checkpoint_due()
+    }
+    fn checkpoint(&mut self, at: Progress, state: &[u8]) {
+        self.writer.checkpoint(at, state)
     }
 }
 

@@ -3,10 +3,12 @@
 //! Kinds are fixed for a particle's lifetime (`Inflow` may later turn into
 //! `Fluid`). The per-step state flag says how the particle enters the PPE.
 
+use serde::{Deserialize, Serialize};
+
 use crate::math::{Real, Vec2};
 
 /// What a particle is (docs/method.md §0 table).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[repr(u8)]
 pub enum Kind {
     /// Moves; in number density; PPE unknown unless Surface.
@@ -28,7 +30,7 @@ impl Kind {
 }
 
 /// Per-step state of F, W and I particles (docs/method.md §0).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[repr(u8)]
 pub enum Flag {
     /// A PPE unknown.
@@ -40,7 +42,7 @@ pub enum Flag {
 }
 
 /// Positions, velocities and pressures of all particles, one array per field.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Particles {
     pub pos: Vec<Vec2>,
     pub vel: Vec<Vec2>,

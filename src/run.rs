@@ -2,6 +2,8 @@
 //! (the one `match` over kernel x gradient), the time loop with sampling and
 //! progress, and the run-level metrics every scene shares.
 
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Map, Value};
 use std::time::Instant;
 
@@ -39,6 +41,27 @@ pub trait Observer: Send {
     fn frame(&mut self, _frame: &Frame) -> bool {
         false
     }
+    /// Asked once per step, between steps: whether to take a checkpoint
+    /// now (an observer that keeps checkpoints decides when, e.g. every N
+    /// seconds of wall time).
+    fn checkpoint_due(&mut self) -> bool {
+        false
+    }
+    /// The run's whole state when `checkpoint_due` said so, at `at`:
+    /// opaque bytes that [`RunOptions::resume`] takes back
+    /// (`crate::checkpoint` wraps them with the configuration into a file).
+    fn checkpoint(&mut self, _at: Progress, _state: &[u8]) {}
+}
+
+/// Why a run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("cannot build the run's thread pool: {0}")]
+    Pool(#[from] rayon::ThreadPoolBuildError),
+    /// The state handed to [`RunOptions::resume`] is not one of this
+    /// configuration's runs, or not of this build.
+    #[error("cannot resume: {0}")]
+    Resume(String),
 }
 
 /// An observer that only hears progress.
@@ -60,6 +83,11 @@ pub struct RunOptions<'a> {
     /// A measured or computed free-surface profile (x/Hd, y/Hd) to compare
     /// the ogee's profile with (`--reference`); other scenes ignore it.
     pub reference: Option<&'a [(f64, f64)]>,
+    /// The state of a run of the same configuration, as handed to
+    /// [`Observer::checkpoint`]: the run goes on from there, and its time
+    /// series and metrics come out as if it had never stopped (the timing
+    /// keys aside).
+    pub resume: Option<&'a [u8]>,
 }
 
 /// What a scene's run function gets besides its own configuration.
@@ -68,6 +96,7 @@ pub struct RunContext<'a> {
     pub frames: usize,
     pub reference: Option<&'a [(f64, f64)]>,
     pub observer: &'a mut dyn Observer,
+    pub resume: Option<&'a [u8]>,
 }
 
 /// A time series: a header and rows of numbers.
@@ -161,7 +190,7 @@ pub fn run(
     cfg: &RunConfig,
     opts: RunOptions<'_>,
     progress: &mut (dyn FnMut(Progress) + Send),
-) -> Result<RunOutput, rayon::ThreadPoolBuildError> {
+) -> Result<RunOutput, RunError> {
     run_observed(cfg, opts, &mut ProgressOnly(progress))
 }
 
@@ -171,18 +200,22 @@ pub fn run_observed(
     cfg: &RunConfig,
     opts: RunOptions<'_>,
     observer: &mut dyn Observer,
-) -> Result<RunOutput, rayon::ThreadPoolBuildError> {
+) -> Result<RunOutput, RunError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = opts.threads {
         builder = builder.num_threads(n);
     }
     let pool = builder.build()?;
-    Ok(pool.install(|| dispatch(cfg, opts, observer)))
+    pool.install(|| dispatch(cfg, opts, observer))
 }
 
 /// The one `match` that turns variant choices into types: every loop below
 /// it is monomorphised.
-fn dispatch(cfg: &RunConfig, opts: RunOptions, progress: &mut dyn Observer) -> RunOutput {
+fn dispatch(
+    cfg: &RunConfig,
+    opts: RunOptions,
+    progress: &mut dyn Observer,
+) -> Result<RunOutput, RunError> {
     match (cfg.variant.kernel, cfg.variant.gradient) {
         (KernelKind::Standard, GradientKind::MinPressure) => {
             run_with::<Standard, MinPressure>(cfg, opts, progress)
@@ -209,17 +242,18 @@ fn run_with<K: Kernel, G: GradientForm>(
     cfg: &RunConfig,
     opts: RunOptions,
     observer: &mut dyn Observer,
-) -> RunOutput {
+) -> Result<RunOutput, RunError> {
     let ctx = RunContext {
         variant: &cfg.variant,
         frames: opts.frames,
         reference: opts.reference,
         observer,
+        resume: opts.resume,
     };
     let mut out = match &cfg.scene {
-        SceneConfig::Tank(c) => tank::run::<K, G>(c, ctx),
-        SceneConfig::DamBreak(c) => dam_break::run::<K, G>(c, ctx),
-        SceneConfig::Ogee(c) => ogee::run::<K, G>(c, ctx),
+        SceneConfig::Tank(c) => tank::run::<K, G>(c, ctx)?,
+        SceneConfig::DamBreak(c) => dam_break::run::<K, G>(c, ctx)?,
+        SceneConfig::Ogee(c) => ogee::run::<K, G>(c, ctx)?,
     };
     let v = &cfg.variant;
     let m = &mut out.run_metrics;
@@ -263,121 +297,186 @@ fn run_with<K: Kernel, G: GradientForm>(
         "cpu_ms_per_fluid_particle_per_unit_time".into(),
         json!(per(nf)),
     );
-    out
+    Ok(out)
 }
 
 /// The time loop shared by every scene: steps until `t_end` (the last step
 /// may overshoot by less than one dt: shortening it would inflate the
 /// density source by 1/dt^2), samples every `interval` of simulated time
-/// through `sample` (which returns the scene's columns, `columns`), reports
-/// progress, and stops at the first divergence.
-pub fn drive<K: Kernel, G: GradientForm, D: Domain>(
+/// through `sample` (which returns the scene's columns, `columns`, and
+/// keeps what the scene accumulates in `scene`), reports progress, and
+/// stops at the first divergence. Returns the output and the scene's state.
+///
+/// The scene's state is a value of its own (not captured by the closure)
+/// so that a checkpoint can hold it: with [`RunContext::resume`] the loop
+/// starts from the solver, loop and scene state of the checkpoint instead.
+pub fn drive<K: Kernel, G: GradientForm, D: Domain, S: Serialize + DeserializeOwned>(
     s: &mut Solver<K, G, D>,
     t_end: f64,
     interval: f64,
     columns: &[&str],
     ctx: RunContext,
-    sample: impl FnMut(&Solver<K, G, D>) -> Vec<f64>,
-) -> RunOutput {
-    drive_until(s, t_end, interval, columns, ctx, sample, |_| false)
+    scene: S,
+    sample: impl FnMut(&Solver<K, G, D>, &mut S) -> Vec<f64>,
+) -> Result<(RunOutput, S), RunError> {
+    drive_until(s, t_end, interval, columns, ctx, scene, sample, |_, _| {
+        false
+    })
+}
+
+/// What the time loop carries from step to step besides the solver and the
+/// scene: the series so far, the next sample and frame slots, the sums of
+/// the run metrics, and the cost so far (a resumed run adds its own).
+#[derive(Serialize, Deserialize)]
+struct LoopState {
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+    next_sample: f64,
+    courant_max: f64,
+    it_total: usize,
+    it_max: usize,
+    it_since: usize,
+    steps_since: usize,
+    clamped_frac: f64,
+    surface_frac: f64,
+    collisions: usize,
+    dt_sum: f64,
+    unconverged: usize,
+    /// Fluid particles at the start of the run (the surface fraction's
+    /// denominator).
+    fluid: f64,
+    /// Frames the observer did not take, kept for the output.
+    frames: Vec<Frame>,
+    frames_taken: usize,
+    next_slot: usize,
+    wall_before: f64,
+    cpu_before: f64,
+}
+
+/// The bytes of a checkpoint's state: the loop's, the solver's, the scene's.
+fn encode<K: Kernel, G: GradientForm, D: Domain, S: Serialize>(
+    ls: &LoopState,
+    s: &Solver<K, G, D>,
+    scene: &S,
+) -> Vec<u8> {
+    postcard::to_stdvec(&(ls, s.state(), scene)).expect("run state serialises to memory")
 }
 
 /// [`drive`] with an early stop: `stop` is asked after every sample (the
 /// ogee scene stops at steady state plus its averaging window).
-pub fn drive_until<K: Kernel, G: GradientForm, D: Domain>(
+#[allow(clippy::too_many_arguments)]
+pub fn drive_until<K: Kernel, G: GradientForm, D: Domain, S: Serialize + DeserializeOwned>(
     s: &mut Solver<K, G, D>,
     t_end: f64,
     interval: f64,
     columns: &[&str],
     ctx: RunContext,
-    mut sample: impl FnMut(&Solver<K, G, D>) -> Vec<f64>,
-    mut stop: impl FnMut(&Solver<K, G, D>) -> bool,
-) -> RunOutput {
+    mut scene: S,
+    mut sample: impl FnMut(&Solver<K, G, D>, &mut S) -> Vec<f64>,
+    mut stop: impl FnMut(&Solver<K, G, D>, &S) -> bool,
+) -> Result<(RunOutput, S), RunError> {
     let start = Instant::now();
     let clock = s.times.clock().clone();
     let cpu_start = clock.seconds();
-    let mut courant_max: f64 = 0.0;
-    let mut ts = TimeSeries {
-        header: ["t", "dt", "ppe_iterations", "kinetic_energy", "max_speed"]
-            .iter()
-            .chain(columns)
-            .map(|c| c.to_string())
-            .collect(),
+    let header: Vec<String> = ["t", "dt", "ppe_iterations", "kinetic_energy", "max_speed"]
+        .iter()
+        .chain(columns)
+        .map(|c| c.to_string())
+        .collect();
+    let mut ls = LoopState {
+        header: header.clone(),
         rows: Vec::new(),
+        next_sample: interval,
+        courant_max: 0.0,
+        it_total: 0,
+        it_max: 0,
+        it_since: 0,
+        steps_since: 0,
+        clamped_frac: 0.0,
+        surface_frac: 0.0,
+        collisions: 0,
+        dt_sum: 0.0,
+        unconverged: 0,
+        fluid: s.particles.count(Kind::Fluid).max(1) as f64,
+        frames: Vec::new(),
+        frames_taken: 0,
+        next_slot: 1,
+        wall_before: 0.0,
+        cpu_before: 0.0,
     };
-    let mut next_sample = interval;
-    let (mut it_total, mut it_max, mut it_since, mut steps_since) =
-        (0usize, 0usize, 0usize, 0usize);
-    let (mut clamped_frac, mut surface_frac, mut collisions, mut dt_sum) = (0.0, 0.0, 0usize, 0.0);
-    let mut unconverged = 0usize;
+    if let Some(bytes) = ctx.resume {
+        let (saved, state, saved_scene): (LoopState, crate::solver::SolverState, S) =
+            postcard::from_bytes(bytes)
+                .map_err(|e| RunError::Resume(format!("the saved state does not decode: {e}")))?;
+        if saved.header != header {
+            return Err(RunError::Resume(format!(
+                "the saved series has columns {:?}, this scene {:?}",
+                saved.header, header
+            )));
+        }
+        s.restore(state).map_err(RunError::Resume)?;
+        ls = saved;
+        scene = saved_scene;
+    }
     let mut divergence = None;
-    let fluid = s.particles.count(Kind::Fluid).max(1) as f64;
     let mut last_report = Instant::now();
     let nframes = ctx.frames;
     let observer = ctx.observer;
-    // Frames kept in memory: only those the observer did not take.
-    let mut frames = Vec::new();
-    let (mut frames_taken, mut next_slot) = (0usize, 1usize);
-    let take =
-        |observer: &mut dyn Observer, frame: Frame, frames: &mut Vec<Frame>, taken: &mut usize| {
-            *taken += 1;
-            if !observer.frame(&frame) {
-                frames.push(frame);
-            }
-        };
+    let take = |observer: &mut dyn Observer, frame: Frame, ls: &mut LoopState| {
+        ls.frames_taken += 1;
+        if !observer.frame(&frame) {
+            ls.frames.push(frame);
+        }
+    };
     let frame_time = |k: usize| t_end * k as f64 / nframes as f64;
     while s.t < t_end - 1e-12 {
         let verdict = s.step();
         let mut lap = s.times.lap_start();
         let st = s.last;
-        courant_max = courant_max.max(st.max_speed * st.dt / s.params.l0);
-        it_total += st.ppe_iterations;
-        it_max = it_max.max(st.ppe_iterations);
-        it_since += st.ppe_iterations;
-        steps_since += 1;
-        dt_sum += st.dt;
-        collisions += st.collisions;
-        clamped_frac += st.clamped as f64 / st.ppe_unknowns.max(1) as f64;
-        surface_frac += st.surface as f64 / fluid;
+        ls.courant_max = ls.courant_max.max(st.max_speed * st.dt / s.params.l0);
+        ls.it_total += st.ppe_iterations;
+        ls.it_max = ls.it_max.max(st.ppe_iterations);
+        ls.it_since += st.ppe_iterations;
+        ls.steps_since += 1;
+        ls.dt_sum += st.dt;
+        ls.collisions += st.collisions;
+        ls.clamped_frac += st.clamped as f64 / st.ppe_unknowns.max(1) as f64;
+        ls.surface_frac += st.surface as f64 / ls.fluid;
         if !st.ppe_converged {
-            unconverged += 1;
+            ls.unconverged += 1;
         }
         let mut done = s.t >= t_end - 1e-12;
-        if s.t >= next_sample - 1e-12 || verdict.is_some() || done {
+        if s.t >= ls.next_sample - 1e-12 || verdict.is_some() || done {
             let mut row = vec![
                 s.t,
                 st.dt,
-                it_since as f64 / steps_since as f64,
+                ls.it_since as f64 / ls.steps_since as f64,
                 st.kinetic_energy,
                 st.max_speed,
             ];
-            row.extend(sample(s));
-            observer.sample(&ts.header, &row);
-            ts.rows.push(row);
-            it_since = 0;
-            steps_since = 0;
-            while next_sample <= s.t + 1e-12 {
-                next_sample += interval;
+            row.extend(sample(s, &mut scene));
+            observer.sample(&header, &row);
+            ls.rows.push(row);
+            ls.it_since = 0;
+            ls.steps_since = 0;
+            while ls.next_sample <= s.t + 1e-12 {
+                ls.next_sample += interval;
             }
-            done |= stop(s);
+            done |= stop(s, &scene);
         }
         // At most one frame per step: slots k t_end / N that fall within
         // one step share its frame (more frames than steps would only
         // repeat states).
+        let next_slot = ls.next_slot;
         let slot_due = next_slot <= nframes && (s.t >= frame_time(next_slot) - 1e-12 || done);
         // A diverged run keeps its last state as a final frame, to look at.
         if slot_due || (verdict.is_some() && next_slot <= nframes) {
-            take(
-                &mut *observer,
-                Frame::capture(s.t, &s.particles),
-                &mut frames,
-                &mut frames_taken,
-            );
+            take(&mut *observer, Frame::capture(s.t, &s.particles), &mut ls);
             // Past every slot this step covers (all of them at the end):
             // the first k with k t_end / N beyond t, found directly, not by
             // walking N slots.
             let covered = ((s.t + 1e-12) / t_end * nframes as f64).floor() as usize;
-            next_slot = if done {
+            ls.next_slot = if done {
                 nframes + 1
             } else {
                 next_slot.max(covered + 1) + usize::from(!slot_due)
@@ -400,9 +499,41 @@ pub fn drive_until<K: Kernel, G: GradientForm, D: Domain>(
         if done {
             break;
         }
+        if observer.checkpoint_due() {
+            let (wall, cpu) = (ls.wall_before, ls.cpu_before);
+            ls.wall_before += start.elapsed().as_secs_f64();
+            ls.cpu_before += clock.seconds() - cpu_start;
+            let at = Progress {
+                t: s.t,
+                t_end,
+                step: s.step,
+                particles: s.particles.len(),
+            };
+            observer.checkpoint(at, &encode(&ls, s, &scene));
+            (ls.wall_before, ls.cpu_before) = (wall, cpu);
+            s.times.lap(Phase::Output, &mut lap);
+        }
     }
-    let wall = start.elapsed().as_secs_f64();
-    let cpu = clock.seconds() - cpu_start;
+    let LoopState {
+        rows,
+        courant_max,
+        it_total,
+        it_max,
+        clamped_frac,
+        surface_frac,
+        collisions,
+        dt_sum,
+        unconverged,
+        frames,
+        frames_taken,
+        wall_before,
+        cpu_before,
+        ..
+    } = ls;
+    let ts = TimeSeries { header, rows };
+    // A resumed run's cost includes what the run before the checkpoint spent.
+    let wall = wall_before + start.elapsed().as_secs_f64();
+    let cpu = cpu_before + clock.seconds() - cpu_start;
     let steps = s.step.max(1) as f64;
     let p = &s.particles;
     let mut m = Map::new();
@@ -448,6 +579,7 @@ pub fn drive_until<K: Kernel, G: GradientForm, D: Domain>(
     m.insert("courant_max".into(), json!(courant_max));
     m.insert("frames_requested".into(), json!(nframes));
     m.insert("frames_written".into(), json!(frames_taken));
+    // Of this process's part of the run only, when it was resumed.
     m.insert("phase_seconds".into(), s.times.to_json(false));
     m.insert("phase_cpu_seconds".into(), s.times.to_json(true));
     m.insert("ppe_iterations_mean".into(), json!(it_total as f64 / steps));
@@ -473,7 +605,7 @@ pub fn drive_until<K: Kernel, G: GradientForm, D: Domain>(
         "diverged_time".into(),
         json!(divergence.as_ref().map(|d| d.time)),
     );
-    RunOutput {
+    let out = RunOutput {
         run_metrics: m,
         scene_metrics: Map::new(),
         timeseries: ts,
@@ -481,5 +613,6 @@ pub fn drive_until<K: Kernel, G: GradientForm, D: Domain>(
         files: Vec::new(),
         frames,
         divergence,
-    }
+    };
+    Ok((out, scene))
 }

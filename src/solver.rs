@@ -34,10 +34,12 @@ mod collision;
 mod flags;
 mod gradient;
 mod shifting;
+mod state;
 mod wcmps;
 use collision::{collide, collide_walls};
 use flags::{density_and_flags, wet_walls};
 use gradient::{pressure_gradient, ProximityOut, WallTerms};
+pub use state::SolverState;
 pub use wcmps::tait_pressure;
 
 /// Numerical parameters of a run, derived from the variant and the scene.
@@ -146,7 +148,7 @@ impl Params {
 }
 
 /// What one step did, for the time series and the metrics.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct StepStats {
     pub dt: Real,
     pub ppe_iterations: usize,

@@ -89,6 +89,7 @@ fn short_dam_break_runs_and_writes_frames() {
             threads: Some(2),
             frames: 3,
             reference: None,
+            resume: None,
         },
         &mut |_| {},
     )

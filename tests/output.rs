@@ -25,6 +25,7 @@ fn run_into(target: &Path, frames: usize) -> (RunWriter, RunConfig, mpsbench::ru
         threads: Some(1),
         frames,
         reference: None,
+        resume: None,
     };
     let out = run_observed(&cfg, opts, &mut w).unwrap();
     (w, cfg, out)

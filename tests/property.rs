@@ -66,7 +66,7 @@ proptest! {
             sets.push("t_ramp=0.01".into());
         }
         let cfg = RunConfig::load(Path::new(scene), None, &sets).expect("valid by construction");
-        let out = run(&cfg, RunOptions { threads: Some(1), frames: 1, reference: None }, &mut |_| {}).unwrap();
+        let out = run(&cfg, RunOptions { threads: Some(1), frames: 1, reference: None, resume: None }, &mut |_| {}).unwrap();
         prop_assert!(out.metrics().contains_key("diverged"));
         prop_assert_eq!(out.frames.len(), 1);
     }

@@ -10,6 +10,7 @@ use std::time::Instant;
 use serde_json::json;
 
 use super::sweep::{shard, Plan, PlannedRun};
+use crate::checkpoint::{self, Checkpoint};
 use crate::output::{self, OutputError};
 use crate::run::{run_observed, RunOptions};
 
@@ -22,6 +23,10 @@ pub struct SweepOptions {
     pub cores: usize,
     /// `Some((k, n))`: only the k-th of n slices (1-based).
     pub shard: Option<(usize, usize)>,
+    /// Seconds of wall time between a run's checkpoints (0: none). A run
+    /// killed with the sweep goes on from its checkpoint when the sweep is
+    /// run again.
+    pub checkpoint_every: f64,
 }
 
 /// What the runner reports while it works.
@@ -34,6 +39,12 @@ pub enum SweepEvent {
     },
     Started {
         id: String,
+    },
+    /// A run killed earlier goes on from its checkpoint at simulated time t.
+    Resumed {
+        id: String,
+        t: f64,
+        step: usize,
     },
     Finished {
         id: String,
@@ -149,11 +160,21 @@ fn legacy_run(d: &Path) -> bool {
         && names.iter().all(known)
 }
 
+/// The checkpoint a killed run of `r` left under `out`, if it is one this
+/// binary can go on from: (its working folder, the checkpoint).
+fn resumable(out: &Path, r: &PlannedRun) -> Option<(PathBuf, Checkpoint)> {
+    let work = output::find_checkpoint(&run_dir(out, &r.id)).ok()?;
+    let path = work.join(checkpoint::FILE);
+    let ckpt = Checkpoint::read(&path).ok()?;
+    (ckpt.run_id == r.id && ckpt.check_build(&path).is_ok()).then_some((work, ckpt))
+}
+
 /// Removes the working folders (`.ID.running-PID`, see
 /// [`output::RunWriter`]) that killed runs left under `runs`: those whose
-/// process is gone (no /proc/PID). A live one belongs to a shard running
-/// beside this one and is left alone.
-fn remove_dead_work_dirs(runs: &Path) {
+/// process is gone, except those in `keep` (checkpoints
+/// about to be resumed). A live one belongs to a shard running beside this
+/// one and is left alone.
+fn remove_dead_work_dirs(runs: &Path, keep: &[PathBuf]) {
     let Ok(entries) = std::fs::read_dir(runs) else {
         return;
     };
@@ -164,7 +185,7 @@ fn remove_dead_work_dirs(runs: &Path) {
             .and_then(|n| n.rsplit_once(".running-"))
             .and_then(|(_, pid)| pid.parse::<u32>().ok());
         if let Some(pid) = pid {
-            if !Path::new(&format!("/proc/{pid}")).exists() {
+            if !output::process_alive(pid) && !keep.contains(&e.path()) {
                 let _ = std::fs::remove_dir_all(e.path());
             }
         }
@@ -185,12 +206,15 @@ pub fn run_sweep(
         None => plan.runs.iter().collect(),
     };
     std::fs::create_dir_all(out.join("runs")).map_err(output::io(out))?;
-    remove_dead_work_dirs(&out.join("runs"));
     let todo: Vec<&PlannedRun> = mine
         .iter()
         .copied()
         .filter(|r| !is_complete(out, &r.id))
         .collect();
+    let resumes: Vec<Option<(PathBuf, Checkpoint)>> =
+        todo.iter().map(|r| resumable(out, r)).collect();
+    let keep: Vec<PathBuf> = resumes.iter().flatten().map(|(w, _)| w.clone()).collect();
+    remove_dead_work_dirs(&out.join("runs"), &keep);
     let skipped = mine.len() - todo.len();
     events(SweepEvent::Planned {
         to_run: todo.len(),
@@ -206,9 +230,17 @@ pub fn run_sweep(
             scope.spawn(|| loop {
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(r) = todo.get(k) else { break };
+                let resume = resumes[k].as_ref();
                 events(SweepEvent::Started { id: r.id.clone() });
+                if let Some((_, c)) = resume {
+                    events(SweepEvent::Resumed {
+                        id: r.id.clone(),
+                        t: c.t,
+                        step: c.step,
+                    });
+                }
                 let start = Instant::now();
-                let result = run_one(r, out, threads);
+                let result = run_one(r, out, threads, opts.checkpoint_every, resume);
                 match result {
                     Ok(d) => {
                         if d {
@@ -240,20 +272,31 @@ pub fn run_sweep(
 }
 
 /// One run of a sweep into `DIR/runs/<id>/`, its time series streamed
-/// there as it goes; `Ok(diverged)`.
-fn run_one(r: &PlannedRun, out: &Path, threads: usize) -> Result<bool, String> {
-    let mut writer =
-        output::RunWriter::create(&run_dir(out, &r.id), false).map_err(|e| e.to_string())?;
-    let mut o = run_observed(
-        &r.config,
-        RunOptions {
-            threads: Some(threads),
-            frames: 0,
-            reference: None,
-        },
-        &mut writer,
-    )
+/// there as it goes, from a killed run's checkpoint when `resume` has one;
+/// `Ok(diverged)`.
+fn run_one(
+    r: &PlannedRun,
+    out: &Path,
+    threads: usize,
+    checkpoint_every: f64,
+    resume: Option<&(PathBuf, Checkpoint)>,
+) -> Result<bool, String> {
+    let dir = run_dir(out, &r.id);
+    let mut writer = match resume {
+        Some((work, c)) => output::RunWriter::resume(&dir, false, work, c),
+        None => output::RunWriter::create(&dir, false),
+    }
     .map_err(|e| e.to_string())?;
+    let opts = RunOptions {
+        threads: Some(threads),
+        frames: 0,
+        reference: None,
+        resume: resume.map(|(_, c)| c.state.as_slice()),
+    };
+    if checkpoint_every > 0.0 {
+        writer.checkpoint_every(checkpoint_every, &r.config, &opts);
+    }
+    let mut o = run_observed(&r.config, opts, &mut writer).map_err(|e| e.to_string())?;
     let point: serde_json::Map<String, serde_json::Value> = r
         .point
         .iter()

@@ -17,7 +17,7 @@ use crate::operators::GradientForm;
 use crate::particles::{Kind, Particles};
 use crate::plot;
 use crate::reference::{self, MM52_COLUMN, MM52_COLUMN_TABLE6, MM52_FRONT, MM52_FRONT_TABLE2};
-use crate::run::{drive, RunContext, RunOutput};
+use crate::run::{drive, RunContext, RunError, RunOutput};
 use crate::solver::{Params, Solver, RHO};
 
 /// A named wall point whose kernel-averaged pressure is recorded.
@@ -370,6 +370,18 @@ pub fn series_error(
     }
 }
 
+/// What the dam break accumulates as it goes (a checkpoint holds it): the
+/// front and column series in the reference's units, the probe peaks, the
+/// snapshots taken.
+#[derive(Serialize, Deserialize)]
+struct DamState {
+    front: Vec<(f64, f64)>,
+    column: Vec<(f64, f64)>,
+    peaks: Vec<f64>,
+    snaps: Vec<Snapshot>,
+}
+
+#[derive(Serialize, Deserialize)]
 struct Snapshot {
     big_t: f64,
     points: Vec<(f64, f64, f64)>,
@@ -402,19 +414,31 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
 }
 
 /// Runs the dam break with kernel `K` and gradient form `Gr`.
-pub fn run<K: Kernel, Gr: GradientForm>(c: &DamBreakConfig, ctx: RunContext) -> RunOutput {
+pub fn run<K: Kernel, Gr: GradientForm>(
+    c: &DamBreakConfig,
+    ctx: RunContext,
+) -> Result<RunOutput, RunError> {
     let l0 = c.l0();
     let mut solver = solver::<K, Gr>(c, ctx.variant);
     let re_lap = solver.params.radii.lap.re;
-    let (mut front, mut column) = (vec![(0.0, 1.0)], vec![(0.0, 1.0)]);
-    let mut peaks = vec![0.0f64; c.pressure_probes.len()];
-    let mut snaps: Vec<Snapshot> = Vec::new();
+    let state = DamState {
+        front: vec![(0.0, 1.0)],
+        column: vec![(0.0, 1.0)],
+        peaks: vec![0.0f64; c.pressure_probes.len()],
+        snaps: Vec::new(),
+    };
     let mut targets: Vec<f64> = c.snapshot_times.clone();
     targets.sort_by(f64::total_cmp);
     let mut columns: Vec<String> = vec!["front_z".into(), "column_h".into()];
     columns.extend(c.pressure_probes.iter().map(|p| format!("p_{}", p.name)));
     let cols: Vec<&str> = columns.iter().map(String::as_str).collect();
-    let mut out = drive(&mut solver, c.t_end, c.sample_interval, &cols, ctx, |s| {
+    let sample = |s: &Solver<K, Gr, BoxDomain>, st: &mut DamState| {
+        let DamState {
+            front,
+            column,
+            peaks,
+            snaps,
+        } = st;
         let p = &s.particles;
         let cluster = main_cluster(&p.pos, &p.kind, &s.nbr, 1.5 * l0);
         let (xf, eta) = front_and_column(p, &cluster, l0);
@@ -441,7 +465,22 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &DamBreakConfig, ctx: RunContext) -> 
             });
         }
         row
-    });
+    };
+    let (mut out, st) = drive(
+        &mut solver,
+        c.t_end,
+        c.sample_interval,
+        &cols,
+        ctx,
+        state,
+        sample,
+    )?;
+    let DamState {
+        front,
+        column,
+        peaks,
+        snaps,
+    } = st;
     let z_wall = c.tank_length / c.column_width;
     let ref_front = reference::series(MM52_FRONT, MM52_FRONT_TABLE2, "T", "Z")
         .expect("compiled-in reference data parses (tests/dam_break.rs)");
@@ -517,7 +556,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &DamBreakConfig, ctx: RunContext) -> 
             ),
         ));
     }
-    out
+    Ok(out)
 }
 
 fn fmt_t(t: f64) -> String {

@@ -18,11 +18,14 @@
 //! * `crest_pressure_min`: the minimum of the time-averaged wall pressure
 //!   p/(rho g Hd) over the crest, x/Hd in [-0.3, 2.09], and its x/Hd.
 
+use serde::{Deserialize, Serialize};
+
 use crate::curve::Curve;
 use crate::math::{dot, sub, Real, Vec2};
 use crate::particles::Kind;
 
 /// Gap stations and their running sums.
+#[derive(Serialize, Deserialize)]
 pub struct GapStations {
     foot: Vec<Vec2>,
     normal: Vec<Vec2>,

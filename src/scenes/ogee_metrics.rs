@@ -2,6 +2,8 @@
 //! free-surface profile, the steady-state test and its averaging window,
 //! the wall pressure along crest and face, and their figures.
 
+use serde::{Deserialize, Serialize};
+
 use super::ogee::{Crest, OgeeConfig};
 use crate::curve::Curve;
 use crate::math::{norm, Real, G};
@@ -10,6 +12,7 @@ use crate::plot;
 use crate::solver::RHO;
 
 /// Free-surface bins of width l0 centred at x0 + k l0 (§6.3).
+#[derive(Serialize, Deserialize)]
 pub struct Profile {
     x0: Real,
     l0: Real,
@@ -121,6 +124,7 @@ impl Profile {
 /// the domain changes by less than the tolerance times q; then `average_window`
 /// seconds of averaging. A run that never gets steady averages over its
 /// last `average_window` (and says so).
+#[derive(Serialize, Deserialize)]
 pub struct Steady {
     window: Real,
     tol: Real,
@@ -265,6 +269,7 @@ pub struct WallStations {
 }
 
 /// Running sums of the station pressures.
+#[derive(Serialize, Deserialize)]
 pub struct WallAverage {
     x_over_hd: Vec<Real>,
     sum: Vec<Real>,
@@ -458,6 +463,7 @@ pub fn wall_pressure_figure(wall: &[(Real, Real)]) -> String {
 }
 
 /// Fluid particles (x, y, p, |u|) and wall positions at one time.
+#[derive(Serialize, Deserialize)]
 pub struct Snapshot {
     t: Real,
     fluid: Vec<(Real, Real, Real, Real)>,

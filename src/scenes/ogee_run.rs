@@ -2,6 +2,7 @@
 //! inflow buffer and outflow, the time loop with steady-state detection, and
 //! the metrics and figures of docs/method.md §9 and docs/method.md §6.3.
 
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::dam_break::main_cluster;
@@ -17,7 +18,7 @@ use crate::math::{Real, Vec2, G};
 use crate::open_boundary::OpenBoundary;
 use crate::operators::GradientForm;
 use crate::particles::{Kind, Particles};
-use crate::run::{drive_until, RunContext, RunOutput};
+use crate::run::{drive_until, RunContext, RunError, RunOutput};
 use crate::solver::{Params, Solver, RHO};
 use crate::wall_weight::WallWeight;
 use crate::walls::{self, CurveDomain, DensityCheck};
@@ -240,7 +241,25 @@ pub fn solver<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, variant: &Variant) ->
 /// profile's points that count).
 pub const PROFILE_RANGE_HD: (f64, f64) = (-4.0, 8.0);
 
-pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunOutput {
+/// What the ogee accumulates as it goes (a checkpoint holds it): the
+/// profile, wall-pressure and gap averages, the steady-state detector, the
+/// snapshots, and the crossings at the last sample (for the section
+/// discharges of the series).
+#[derive(Serialize, Deserialize)]
+struct OgeeState {
+    profile: Profile,
+    wall_avg: om::WallAverage,
+    gaps: GapStations,
+    steady: Steady,
+    snaps: Vec<om::Snapshot>,
+    last_cross: [i64; 2],
+    last_t: Real,
+}
+
+pub fn run<K: Kernel, Gr: GradientForm>(
+    c: &OgeeConfig,
+    ctx: RunContext,
+) -> Result<RunOutput, RunError> {
     let l0 = c.l0();
     let hd = c.hd;
     let reference = ctx.reference.map(|r| r.to_vec());
@@ -256,14 +275,18 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunO
     let u_in = solver.open.as_ref().map_or(0.0, |o| o.u_in);
     let q = solver.open.as_ref().map_or(c.q, |o| o.q());
     let (lo, hi) = PROFILE_RANGE_HD;
-    let mut profile = Profile::new(lo * hd, hi * hd, l0);
     let stations = WallStations::new(&solver.domain.curve, c, l0);
-    let mut wall_avg = stations.accumulator();
     // Separation gap over the crest and the face, x/Hd in [0, 3.27] (the toe).
     let toe = c.geometry(-10.0 * hd, 10.0 * hd).toe();
-    let mut gaps = GapStations::new(&solver.domain.curve, [0.0, 0.0], toe, hd, l0, 5.0 * hd);
-    let mut steady = Steady::new(c, q);
-    let mut snaps: Vec<om::Snapshot> = Vec::new();
+    let state = OgeeState {
+        profile: Profile::new(lo * hd, hi * hd, l0),
+        wall_avg: stations.accumulator(),
+        gaps: GapStations::new(&solver.domain.curve, [0.0, 0.0], toe, hd, l0, 5.0 * hd),
+        steady: Steady::new(c, q),
+        snaps: Vec::new(),
+        last_cross: [0; 2],
+        last_t: 0.0,
+    };
     let mut targets = c.snapshot_times.clone();
     targets.sort_by(f64::total_cmp);
     let columns = [
@@ -274,26 +297,33 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunO
         "inserted",
         "deleted",
     ];
-    let mut last_cross = [0i64; 2];
-    let mut last_t = 0.0;
-    let finished = std::cell::Cell::new(false);
-    let mut out = drive_until(
+    let (mut out, st) = drive_until(
         &mut solver,
         c.t_end,
         c.sample_interval,
         &columns,
         ctx,
-        |s| {
+        state,
+        |s, st| {
+            let OgeeState {
+                profile,
+                wall_avg,
+                gaps,
+                steady,
+                snaps,
+                last_cross,
+                last_t,
+            } = st;
             let p = &s.particles;
             let cluster = main_cluster(&p.pos, &p.kind, &s.nbr, 1.5 * l0);
             let prof = profile.measure(p, &cluster, l0);
             let head = prof[0];
             let ob = s.open.as_ref().expect("the ogee has open boundaries");
-            let dt = (s.t - last_t).max(1e-12);
+            let dt = (s.t - *last_t).max(1e-12);
             let dq = |k: usize| (ob.crossings[k] - last_cross[k]) as Real * l0 * l0 / dt;
             let (q0, q2) = (dq(0), dq(1));
-            last_cross = [ob.crossings[0], ob.crossings[1]];
-            last_t = s.t;
+            *last_cross = [ob.crossings[0], ob.crossings[1]];
+            *last_t = s.t;
             let fluid = p.count(Kind::Fluid);
             steady.sample(s.t, head, &ob.crossings, ob.counts.converted, fluid, l0);
             if steady.averaging() {
@@ -301,7 +331,6 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunO
                 wall_avg.add(&stations.measure(p, &s.domain.curve, l0));
                 gaps.add(&gaps.measure(&p.pos, &p.kind));
             }
-            finished.set(steady.done(s.t));
             while snaps.len() < targets.len() && s.t >= targets[snaps.len()] {
                 snaps.push(om::Snapshot::capture(s.t, p));
             }
@@ -314,8 +343,16 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunO
                 ob.counts.deleted as Real,
             ]
         },
-        |_| finished.get(),
-    );
+        |s, st| st.steady.done(s.t),
+    )?;
+    let OgeeState {
+        profile,
+        wall_avg,
+        gaps,
+        steady,
+        mut snaps,
+        ..
+    } = st;
     snaps.push(om::Snapshot::capture(solver.t, &solver.particles));
     let ob = solver.open.as_ref().expect("the ogee has open boundaries");
     let m = &mut out.scene_metrics;
@@ -410,5 +447,5 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, ctx: RunContext) -> RunO
     for s in &snaps {
         out.figures.extend(s.figures(drop, u_ref));
     }
-    out
+    Ok(out)
 }

@@ -18,7 +18,7 @@ use crate::operators::{self, Geometry};
 use crate::particles::{Flag, Kind, Particles};
 use crate::plot::{self, Scatter};
 use crate::ppe::{Assembly, Entry, PpeInputs, Rows};
-use crate::run::{drive, RunContext, RunOutput};
+use crate::run::{drive, RunContext, RunError, RunOutput};
 use crate::solver::{Params, Solver, RHO};
 
 /// Scene keys of `benchmarks/tank.toml`.
@@ -142,7 +142,9 @@ pub fn build(c: &TankConfig, nd: usize) -> Particles {
 }
 
 /// Time averages of the §6.1 metrics over the second half of the run.
-#[derive(Default)]
+/// What the tank accumulates over the second half of the run (a
+/// checkpoint holds it).
+#[derive(Default, Serialize, Deserialize)]
 struct Accum {
     samples: usize,
     l2: f64,
@@ -297,11 +299,13 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
 }
 
 /// Runs the tank with kernel `K` and gradient form `Gr`.
-pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunOutput {
+pub fn run<K: Kernel, Gr: GradientForm>(
+    c: &TankConfig,
+    ctx: RunContext,
+) -> Result<RunOutput, RunError> {
     let l0 = c.l0();
     let mut solver = solver::<K, Gr>(c, ctx.variant);
     let y0 = surface_height(&solver.particles, c.width, l0, solver.params.radii.lap.re);
-    let mut acc = Accum::default();
     let t_avg = 0.5 * c.t_end;
     let columns = [
         "surface_y",
@@ -310,13 +314,14 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
         "pressure_noise_rel",
         "density_drift",
     ];
-    let mut out = drive(
+    let (mut out, acc) = drive(
         &mut solver,
         c.t_end,
         c.sample_interval,
         &columns,
         ctx,
-        |s| {
+        Accum::default(),
+        |s, acc| {
             let m = measure(s, c);
             if s.t >= t_avg - 1e-12 {
                 acc.samples += 1;
@@ -334,7 +339,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
             }
             vec![m.surface, m.probe, m.l2, m.noise, s.last.density_drift]
         },
-    );
+    )?;
     let k = acc.samples.max(1) as f64;
     let avg = |v: f64| {
         if acc.samples > 0 {
@@ -385,7 +390,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(c: &TankConfig, ctx: RunContext) -> RunO
         .push(("pressure_vs_depth.svg".into(), pressure_figure(&solver, c)));
     out.figures
         .push(("drift.svg".into(), drift_figure(&out, c)));
-    out
+    Ok(out)
 }
 
 /// The long-run drift: surface height change / H, <n/n0> - 1 and the
