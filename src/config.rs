@@ -141,6 +141,19 @@ pub enum DummyPressure {
     Centripetal,
 }
 
+/// WC-MPS: where an inflow particle's pressure comes from (docs/method.md
+/// §5.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InflowPressure {
+    /// The equation of state on its summed n, as every other particle (the
+    /// §5 baseline); the domain's upstream edge truncates that n.
+    NumberDensity,
+    /// rho |g| (y_top - y), the hydrostatic pressure of its depth below the
+    /// inflow surface (gravity ramp included) [PROJ].
+    Hydrostatic,
+}
+
 /// What happens to negative pressures after the solve (docs/method.md §2.5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -281,6 +294,9 @@ pub struct Variant {
     /// correction of Fourtakas et al. (2019); 0 = n summed from the
     /// positions every step (the §5 baseline). 0.1 is the usual value.
     pub density_diffusion: f64,
+    /// WC-MPS: the inflow buffer's pressure, "number_density" (the §5
+    /// baseline) or "hydrostatic" (docs/method.md §5.2).
+    pub inflow_pressure: InflowPressure,
 }
 
 impl Default for Variant {
@@ -338,6 +354,7 @@ impl Default for Variant {
             tait_gamma: 7.0,
             artificial_viscosity: 0.0,
             density_diffusion: 0.0,
+            inflow_pressure: InflowPressure::NumberDensity,
         }
     }
 }
@@ -527,6 +544,15 @@ impl Variant {
                 "density_diffusion",
                 self.density_diffusion.to_string(),
                 "allowed: 0 <= density_diffusion <= 1 (delta; 0 = n summed from the positions, 0.1 the usual value)",
+            ));
+        }
+        if self.inflow_pressure != InflowPressure::NumberDensity
+            && self.pressure != PressureKind::WeaklyCompressible
+        {
+            return Err(bad(
+                "inflow_pressure",
+                enum_name(&self.inflow_pressure),
+                "allowed: \"number_density\" unless pressure = \"weakly_compressible\" (I-MPS solves the inflow's pressure in the PPE)",
             ));
         }
         if self.density_diffusion > 0.0 && self.pressure != PressureKind::WeaklyCompressible {

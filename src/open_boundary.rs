@@ -83,6 +83,11 @@ impl OpenBoundary {
         }
     }
 
+    /// y of the inflow's free surface: the top of its `rows` rows.
+    pub fn surface(&self) -> Real {
+        self.floor + self.rows as Real * self.l0
+    }
+
     /// Puts back a state from [`OpenBoundary::state`].
     pub fn restore(&mut self, s: OpenState) {
         self.x_back = s.x_back;

@@ -12,8 +12,8 @@ use std::marker::PhantomData;
 
 use crate::boundary::Domain;
 use crate::config::{
-    Collision, DummyPressure, NegativePressure, PressureKind, SolverKind, SourceKind, SurfaceRule,
-    Variant,
+    Collision, DummyPressure, InflowPressure, NegativePressure, PressureKind, SolverKind,
+    SourceKind, SurfaceRule, Variant,
 };
 use crate::diagnostics::{Checks, Divergence, Guard, Limits, Proximity};
 use crate::kernel::{Kernel, Radii};
@@ -90,6 +90,8 @@ pub struct Params {
     /// delta of the WC-MPS density diffusion (`density_diffusion`, §5.2);
     /// 0: n summed from the positions.
     pub density_diffusion: Real,
+    /// WC-MPS: the inflow buffer's pressure (§5.2).
+    pub inflow_pressure: InflowPressure,
 }
 
 impl Params {
@@ -143,6 +145,7 @@ impl Params {
             tait_gamma: v.tait_gamma,
             artificial_nu: v.artificial_viscosity * c0 * l0 / 8.0,
             density_diffusion: v.density_diffusion,
+            inflow_pressure: v.inflow_pressure,
         }
     }
 }

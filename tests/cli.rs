@@ -76,7 +76,19 @@ fn run_writes_all_results() {
     }
     let sum: f64 = phases.values().map(|v| v.as_f64().unwrap()).sum();
     let wall = m["wall_seconds"].as_f64().unwrap();
-    assert!(sum <= wall * 1.0001 && sum >= 0.8 * wall, "{sum} vs {wall}");
+    assert!(sum <= wall * 1.0001, "{sum} vs {wall}");
+    // And of its CPU time: the run's own threads' clocks do not run while
+    // the machine is busy with something else, so unlike the wall time
+    // (a CI run beside other tests once had 80 % of it in the phases) this
+    // share does not depend on the load. The 20 % is the loop's own work
+    // between the phases and the clock reads.
+    let phases_cpu = m["phase_cpu_seconds"].as_object().unwrap();
+    let sum_cpu: f64 = phases_cpu.values().map(|v| v.as_f64().unwrap()).sum();
+    let cpu = m["cpu_seconds"].as_f64().unwrap();
+    assert!(
+        sum_cpu <= cpu * 1.0001 && sum_cpu >= 0.8 * cpu,
+        "{sum_cpu} vs {cpu}"
+    );
     let resolved = std::fs::read_to_string(out.join("resolved.toml")).unwrap();
     assert!(resolved.contains("h_over_l0 = 10"), "{resolved}");
     let svg = std::fs::read_to_string(out.join("pressure_vs_depth.svg")).unwrap();

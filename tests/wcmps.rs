@@ -197,3 +197,76 @@ fn artificial_viscosity_scales_with_sound_speed_and_spacing() {
     let p = Params::new::<Wendland>(&Variant::default(), 0.01, 0.0, 2.0);
     assert_eq!(p.artificial_nu, 0.0);
 }
+
+/// The ogee case B with WC-MPS and density diffusion as
+/// `variants/sweeps/wcmps_baseline.toml` runs it, but with suction kept
+/// and the hydrostatic inflow.
+fn ogee_wc_keep(extra: &[&str]) -> RunConfig {
+    let mut sets: Vec<String> = [
+        "pressure=\"weakly_compressible\"",
+        "gradient=\"toyoda\"",
+        "density_diffusion=0.1",
+        "inflow_pressure=\"hydrostatic\"",
+        "beta=0.6",
+        "negative_pressure=\"keep\"",
+        "surface=\"density\"",
+        "wall=\"curved\"",
+        "snapshot_times=[]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    sets.extend(extra.iter().map(|s| s.to_string()));
+    RunConfig::load(Path::new("benchmarks/ogee_b.toml"), None, &sets).unwrap()
+}
+
+#[test]
+fn hydrostatic_inflow_particles_take_the_pressure_of_their_depth() {
+    use mpsbench::operators::Toyoda;
+    use mpsbench::particles::{Flag, Kind};
+    use mpsbench::scenes::SceneConfig;
+    let cfg = ogee_wc_keep(&["hd_over_l0=5"]);
+    let SceneConfig::Ogee(c) = &cfg.scene else {
+        unreachable!("an ogee scene file")
+    };
+    let mut s = mpsbench::scenes::ogee_run::solver::<Wendland, Toyoda>(c, &cfg.variant).solver;
+    for _ in 0..20 {
+        assert!(s.step().is_none());
+    }
+    let top = s.open.as_ref().unwrap().surface();
+    let rho_g = RHO * -s.gravity(s.t)[1];
+    let p = &s.particles;
+    let mut checked = 0;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Inflow && p.flag[i] == Flag::Inner {
+            let want = rho_g * (top - p.pos[i][1]).max(0.0);
+            // Rounding only: the same product, with |g| from a norm.
+            assert!(
+                (p.pressure[i] - want).abs() <= 1e-12 * want.max(1.0),
+                "inflow particle at {:?}: P = {}, hydrostatic {want}",
+                p.pos[i],
+                p.pressure[i]
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 20, "{checked} inner inflow particles");
+}
+
+#[test]
+fn with_hydrostatic_inflow_wcmps_keeps_suction_on_the_ogee() {
+    // Before inflow particles had a pressure of their own this diverged at
+    // t = 0.026 s (speed cap; the inflow's truncated n pulled it apart).
+    let cfg = ogee_wc_keep(&[
+        "hd_over_l0=10",
+        "t_end=0.05",
+        "t_ramp=0.02",
+        "steady_min_time=0.04",
+    ]);
+    let opts = RunOptions {
+        threads: Some(2),
+        ..RunOptions::default()
+    };
+    let out = run(&cfg, opts, &mut |_| {}).unwrap();
+    assert!(out.divergence.is_none(), "{:?}", out.divergence);
+}

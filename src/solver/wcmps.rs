@@ -29,7 +29,7 @@
 
 use super::{collide, collide_walls, Params, Solver, RHO};
 use crate::boundary::Domain;
-use crate::config::{NegativePressure, Variant};
+use crate::config::{InflowPressure, NegativePressure, Variant};
 use crate::diagnostics::Divergence;
 use crate::kernel::Kernel;
 use crate::math::{dot, norm, norm2, sub, Real, Vec2, G};
@@ -225,6 +225,17 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 }
             });
         }
+        // `inflow_pressure = "hydrostatic"`: an inflow particle takes the
+        // hydrostatic pressure of its depth below the inflow surface
+        // (§5.2); its summed n is truncated by the domain's upstream edge,
+        // and with suction kept that deficit pulled the inflow apart
+        // within 0.03 s.
+        let inflow_top = self
+            .open
+            .as_ref()
+            .filter(|_| prm.inflow_pressure == InflowPressure::Hydrostatic)
+            .map(|o| (o.surface(), RHO * norm(g)));
+        let pos = &p.pos;
         let (n_sum, n_cont, flag) = (&p.n, &p.n_cont, &p.flag);
         let dens = |i: usize| {
             if evolve && kind[i] == Kind::Fluid {
@@ -238,15 +249,19 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             .with_min_len(crate::par::MIN_LEN)
             .enumerate()
             .for_each(|(i, v)| {
-                *v = if kind[i].has_pressure() && flag[i] == Flag::Inner {
-                    let raw = tait_raw(dens(i) / n0, c0, gamma);
-                    if keep {
-                        raw
-                    } else {
-                        raw.max(0.0)
+                *v = match (kind[i], flag[i], inflow_top) {
+                    (Kind::Inflow, Flag::Inner, Some((top, rho_g))) => {
+                        rho_g * (top - pos[i][1]).max(0.0)
                     }
-                } else {
-                    0.0
+                    (k, Flag::Inner, _) if k.has_pressure() => {
+                        let raw = tait_raw(dens(i) / n0, c0, gamma);
+                        if keep {
+                            raw
+                        } else {
+                            raw.max(0.0)
+                        }
+                    }
+                    _ => 0.0,
                 };
             });
         if evolve {
