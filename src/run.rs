@@ -209,33 +209,56 @@ pub fn run_observed(
     pool.install(|| dispatch(cfg, opts, observer))
 }
 
-/// The one `match` that turns variant choices into types: every loop below
-/// it is monomorphised.
+/// Work that runs with a variant's kernel and gradient form as types:
+/// [`with_types`] makes the one `match` over them and calls
+/// [`Monomorphic::call`], so that every loop below is monomorphised.
+pub trait Monomorphic {
+    type Output;
+    fn call<K: Kernel, G: GradientForm>(self) -> Self::Output;
+}
+
+/// The one `match` that turns variant choices into types (a new kernel or
+/// gradient form is one arm here, and the compiler finds a missing one).
+pub fn with_types<M: Monomorphic>(kernel: KernelKind, gradient: GradientKind, m: M) -> M::Output {
+    match (kernel, gradient) {
+        (KernelKind::Standard, GradientKind::MinPressure) => m.call::<Standard, MinPressure>(),
+        (KernelKind::Standard, GradientKind::Toyoda) => m.call::<Standard, Toyoda>(),
+        (KernelKind::Wendland, GradientKind::MinPressure) => m.call::<Wendland, MinPressure>(),
+        (KernelKind::Wendland, GradientKind::Toyoda) => m.call::<Wendland, Toyoda>(),
+        (KernelKind::Bspline, GradientKind::MinPressure) => m.call::<CubicSpline, MinPressure>(),
+        (KernelKind::Bspline, GradientKind::Toyoda) => m.call::<CubicSpline, Toyoda>(),
+    }
+}
+
+/// A run as [`Monomorphic`] work.
+struct RunWith<'a, 'b> {
+    cfg: &'a RunConfig,
+    opts: RunOptions<'a>,
+    observer: &'b mut dyn Observer,
+}
+
+impl Monomorphic for RunWith<'_, '_> {
+    type Output = Result<RunOutput, RunError>;
+    fn call<K: Kernel, G: GradientForm>(self) -> Self::Output {
+        run_with::<K, G>(self.cfg, self.opts, self.observer)
+    }
+}
+
 fn dispatch(
     cfg: &RunConfig,
     opts: RunOptions,
-    progress: &mut dyn Observer,
+    observer: &mut dyn Observer,
 ) -> Result<RunOutput, RunError> {
-    match (cfg.variant.kernel, cfg.variant.gradient) {
-        (KernelKind::Standard, GradientKind::MinPressure) => {
-            run_with::<Standard, MinPressure>(cfg, opts, progress)
-        }
-        (KernelKind::Standard, GradientKind::Toyoda) => {
-            run_with::<Standard, Toyoda>(cfg, opts, progress)
-        }
-        (KernelKind::Wendland, GradientKind::MinPressure) => {
-            run_with::<Wendland, MinPressure>(cfg, opts, progress)
-        }
-        (KernelKind::Wendland, GradientKind::Toyoda) => {
-            run_with::<Wendland, Toyoda>(cfg, opts, progress)
-        }
-        (KernelKind::Bspline, GradientKind::MinPressure) => {
-            run_with::<CubicSpline, MinPressure>(cfg, opts, progress)
-        }
-        (KernelKind::Bspline, GradientKind::Toyoda) => {
-            run_with::<CubicSpline, Toyoda>(cfg, opts, progress)
-        }
-    }
+    let (k, g) = (cfg.variant.kernel, cfg.variant.gradient);
+    with_types(
+        k,
+        g,
+        RunWith {
+            cfg,
+            opts,
+            observer,
+        },
+    )
 }
 
 fn run_with<K: Kernel, G: GradientForm>(

@@ -17,11 +17,12 @@ use serde::Serialize;
 use serde_json::{json, Value};
 
 use crate::boundary::Domain;
-use crate::config::{GradientKind, KernelKind, RunConfig};
-use crate::kernel::{CubicSpline, Kernel, Standard, Wendland};
+use crate::config::RunConfig;
+use crate::kernel::Kernel;
 use crate::math::G;
-use crate::operators::{GradientForm, MinPressure, Toyoda};
+use crate::operators::GradientForm;
 use crate::particles::Kind;
+use crate::run::{with_types, Monomorphic};
 use crate::scenes::{dam_break, ogee_run, tank, SceneConfig};
 use crate::solver::Solver;
 use crate::timing::{self, Phase, PhaseTimes};
@@ -161,19 +162,16 @@ pub fn measure_best(
 /// Measures one point: `warmup` untimed steps, then `steps` timed ones, on
 /// the current rayon pool. `rss_start` is the resident set before the study.
 pub fn measure(cfg: &RunConfig, warmup: usize, steps: usize, rss_start: u64) -> Point {
-    macro_rules! go {
-        ($k:ty, $g:ty) => {
-            measure_with::<$k, $g>(cfg, warmup, steps, rss_start)
-        };
+    /// One point as [`Monomorphic`] work.
+    struct Measure<'a>(&'a RunConfig, usize, usize, u64);
+    impl Monomorphic for Measure<'_> {
+        type Output = Point;
+        fn call<K: Kernel, G: GradientForm>(self) -> Point {
+            measure_with::<K, G>(self.0, self.1, self.2, self.3)
+        }
     }
-    match (cfg.variant.kernel, cfg.variant.gradient) {
-        (KernelKind::Standard, GradientKind::MinPressure) => go!(Standard, MinPressure),
-        (KernelKind::Standard, GradientKind::Toyoda) => go!(Standard, Toyoda),
-        (KernelKind::Wendland, GradientKind::MinPressure) => go!(Wendland, MinPressure),
-        (KernelKind::Wendland, GradientKind::Toyoda) => go!(Wendland, Toyoda),
-        (KernelKind::Bspline, GradientKind::MinPressure) => go!(CubicSpline, MinPressure),
-        (KernelKind::Bspline, GradientKind::Toyoda) => go!(CubicSpline, Toyoda),
-    }
+    let (k, g) = (cfg.variant.kernel, cfg.variant.gradient);
+    with_types(k, g, Measure(cfg, warmup, steps, rss_start))
 }
 
 fn measure_with<K: Kernel, Gr: GradientForm>(
