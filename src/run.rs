@@ -304,6 +304,11 @@ fn run_with<K: Kernel, G: GradientForm>(
             rayon::current_num_threads(),
         ),
     );
+    // Whether this process went on from a checkpoint (its results are the
+    // uninterrupted run's; its phase times are its own part only).
+    if let Some(Value::Object(p)) = m.get_mut("provenance") {
+        p.insert("resumed".into(), json!(opts.resume.is_some()));
+    }
     // CPU-ms per particle per unit of t sqrt(g/H), H the initial water height.
     let t_star = m.get("t_final").and_then(Value::as_f64).unwrap_or(0.0)
         * (crate::math::G / cfg.scene.water_height()).sqrt();

@@ -124,6 +124,9 @@ fn check_resume(cfg: &RunConfig, seed: u64, what: &str) {
         &resumed,
         &format!("{what}, resumed after step {at}"),
     );
+    let resumed_flag = |o: &RunOutput| o.run_metrics["provenance"]["resumed"].clone();
+    assert_eq!(resumed_flag(&whole), Value::Bool(false));
+    assert_eq!(resumed_flag(&resumed), Value::Bool(true));
 }
 
 #[test]

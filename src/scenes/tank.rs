@@ -522,9 +522,11 @@ pub fn example_ppe_of<V: Entry>(
     };
     let mut n = vec![0.0; p.len()];
     operators::number_density::<Standard>(geo, radii.n.re, |i| p.kind[i].has_pressure(), &mut n);
+    // Rule F1 with the default beta.
+    let beta = Variant::default().beta;
     let flag: Vec<Flag> = (0..p.len())
         .map(|i| {
-            if n[i] < 0.97 * radii.n.n0 {
+            if n[i] < beta * radii.n.n0 {
                 Flag::Surface
             } else {
                 Flag::Inner
