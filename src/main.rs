@@ -616,6 +616,11 @@ fn sweep_cmd(args: SweepArgs) -> anyhow::Result<()> {
                 say(format!("{to_run} runs to do, {skipped} already complete"));
             }
             runner::SweepEvent::Started { .. } => s.0 += 1,
+            runner::SweepEvent::CheckpointDiscarded { id, reason } => {
+                say(format!(
+                    "run {id}: its checkpoint cannot be used ({reason}); starting it again"
+                ));
+            }
             runner::SweepEvent::Resumed { id, t, step } => {
                 say(format!(
                     "run {id}: resumed from its checkpoint at t = {t:.4} s (step {step})"

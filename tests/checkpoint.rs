@@ -393,8 +393,11 @@ fn resume_takes_no_scene_options() {
     assert!(err.contains("--checkpoint-every -1: allowed"), "{err}");
 }
 
-#[test]
-fn a_killed_sweep_resumes_its_half_done_run() {
+/// Runs the one-run sweep through into `whole`, and into `cut` killed
+/// after its first checkpoint; `damage` then spoils that checkpoint or
+/// not. Runs `cut` again and returns its stderr, after checking that both
+/// folders hold the same results.
+fn killed_sweep(seed: u64, damage: bool) -> String {
     let dir = tempfile::tempdir().unwrap();
     let (whole, cut) = (dir.path().join("whole"), dir.path().join("cut"));
     let sweep = |out: &Path, extra: &[&str]| {
@@ -410,18 +413,23 @@ fn a_killed_sweep_resumes_its_half_done_run() {
         "{}",
         String::from_utf8_lossy(&st.stderr)
     );
-    let child = sweep(&cut, &["--checkpoint-every", "0.1"])
+    let mut child = sweep(&cut, &["--checkpoint-every", "0.1"])
         .stderr(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    kill_after_checkpoint(child, &cut.join("runs"), ".", 11);
+    let ck = wait_for(&mut child, &cut.join("runs"), ".", "checkpoint.bin");
+    kill_after_checkpoint(child, &cut.join("runs"), ".", seed);
+    if damage {
+        let ck = ck.expect("a checkpoint");
+        let bytes = std::fs::read(&ck).unwrap();
+        std::fs::write(&ck, &bytes[..bytes.len() / 2]).unwrap();
+    }
     let st = sweep(&cut, &["--checkpoint-every", "0.1"])
         .output()
         .unwrap();
-    let err = String::from_utf8_lossy(&st.stderr);
+    let err = String::from_utf8_lossy(&st.stderr).into_owned();
     assert!(st.status.success(), "{err}");
-    assert!(err.contains("resumed from its checkpoint"), "{err}");
     let id = |d: &Path| {
         let runs: Vec<_> = std::fs::read_dir(d.join("runs"))
             .unwrap()
@@ -434,4 +442,18 @@ fn a_killed_sweep_resumes_its_half_done_run() {
     let (a, b) = (id(&whole), id(&cut));
     assert_eq!(a, b);
     assert_same_folders(&whole.join("runs").join(&a), &cut.join("runs").join(&b));
+    err
+}
+
+#[test]
+fn a_killed_sweep_resumes_its_half_done_run() {
+    let err = killed_sweep(11, false);
+    assert!(err.contains("resumed from its checkpoint"), "{err}");
+}
+
+#[test]
+fn a_sweep_starts_a_run_again_when_its_checkpoint_is_damaged() {
+    let err = killed_sweep(13, true);
+    assert!(err.contains("its checkpoint cannot be used"), "{err}");
+    assert!(!err.contains("resumed from"), "{err}");
 }

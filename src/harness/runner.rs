@@ -40,6 +40,12 @@ pub enum SweepEvent {
     Started {
         id: String,
     },
+    /// A killed run's checkpoint that cannot be used (another build, a
+    /// damaged file): the run starts again.
+    CheckpointDiscarded {
+        id: String,
+        reason: String,
+    },
     /// A run killed earlier goes on from its checkpoint at simulated time t.
     Resumed {
         id: String,
@@ -162,11 +168,23 @@ fn legacy_run(d: &Path) -> bool {
 
 /// The checkpoint a killed run of `r` left under `out`, if it is one this
 /// binary can go on from: (its working folder, the checkpoint).
-fn resumable(out: &Path, r: &PlannedRun) -> Option<(PathBuf, Checkpoint)> {
-    let work = output::find_checkpoint(&run_dir(out, &r.id)).ok()?;
+/// `Err` says why a checkpoint that exists cannot be used (the run then
+/// starts again and its folder is removed); `Ok(None)`: there is none.
+fn resumable(out: &Path, r: &PlannedRun) -> Result<Option<(PathBuf, Checkpoint)>, String> {
+    let Ok(work) = output::find_checkpoint(&run_dir(out, &r.id)) else {
+        return Ok(None);
+    };
     let path = work.join(checkpoint::FILE);
-    let ckpt = Checkpoint::read(&path).ok()?;
-    (ckpt.run_id == r.id && ckpt.check_build(&path).is_ok()).then_some((work, ckpt))
+    let ckpt = Checkpoint::read(&path).map_err(|e| e.to_string())?;
+    ckpt.check_build(&path).map_err(|e| e.to_string())?;
+    if ckpt.run_id != r.id {
+        return Err(format!(
+            "{}: a checkpoint of run {}",
+            path.display(),
+            ckpt.run_id
+        ));
+    }
+    Ok(Some((work, ckpt)))
 }
 
 /// Removes the working folders (`.ID.running-PID`, see
@@ -211,8 +229,18 @@ pub fn run_sweep(
         .copied()
         .filter(|r| !is_complete(out, &r.id))
         .collect();
-    let resumes: Vec<Option<(PathBuf, Checkpoint)>> =
-        todo.iter().map(|r| resumable(out, r)).collect();
+    let resumes: Vec<Option<(PathBuf, Checkpoint)>> = todo
+        .iter()
+        .map(|r| {
+            resumable(out, r).unwrap_or_else(|reason| {
+                events(SweepEvent::CheckpointDiscarded {
+                    id: r.id.clone(),
+                    reason,
+                });
+                None
+            })
+        })
+        .collect();
     let keep: Vec<PathBuf> = resumes.iter().flatten().map(|(w, _)| w.clone()).collect();
     remove_dead_work_dirs(&out.join("runs"), &keep);
     let skipped = mine.len() - todo.len();
