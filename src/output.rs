@@ -251,16 +251,12 @@ impl RunWriter {
         fs::rename(work, &w.work).map_err(io(work))?;
         let ts = w.work.join("timeseries.csv");
         if ckpt.timeseries_bytes > 0 {
-            let f = fs::OpenOptions::new()
-                .write(true)
-                .open(&ts)
-                .map_err(io(&ts))?;
-            f.set_len(ckpt.timeseries_bytes).map_err(io(&ts))?;
-            drop(f);
+            // Rows after the checkpoint go; new ones are appended.
             let f = fs::OpenOptions::new()
                 .append(true)
                 .open(&ts)
                 .map_err(io(&ts))?;
+            f.set_len(ckpt.timeseries_bytes).map_err(io(&ts))?;
             w.timeseries = Some(f);
         } else if ts.exists() {
             fs::remove_file(&ts).map_err(io(&ts))?;
