@@ -354,7 +354,7 @@ pub fn drive<K: Kernel, G: GradientForm, D: Domain, S: Serialize + DeserializeOw
 
 /// What the time loop carries from step to step besides the solver and the
 /// scene: the series so far, the next sample and frame slots, the sums of
-/// the run metrics, and the cost so far (a resumed run adds its own).
+/// the run metrics. (The cost so far goes beside it into a checkpoint.)
 #[derive(Serialize, Deserialize)]
 struct LoopState {
     header: Vec<String>,
@@ -377,17 +377,17 @@ struct LoopState {
     frames: Vec<Frame>,
     frames_taken: usize,
     next_slot: usize,
-    wall_before: f64,
-    cpu_before: f64,
 }
 
-/// The bytes of a checkpoint's state: the loop's, the solver's, the scene's.
+/// The bytes of a checkpoint's state: the loop's, the (wall, CPU) seconds
+/// spent so far, the solver's, the scene's.
 fn encode<K: Kernel, G: GradientForm, D: Domain, S: Serialize>(
     ls: &LoopState,
+    spent: (f64, f64),
     s: &Solver<K, G, D>,
     scene: &S,
 ) -> Vec<u8> {
-    postcard::to_stdvec(&(ls, s.state(), scene)).expect("run state serialises to memory")
+    postcard::to_stdvec(&(ls, spent, s.state(), scene)).expect("run state serialises to memory")
 }
 
 /// [`drive`] with an early stop: `stop` is asked after every sample (the
@@ -429,11 +429,11 @@ pub fn drive_until<K: Kernel, G: GradientForm, D: Domain, S: Serialize + Deseria
         frames: Vec::new(),
         frames_taken: 0,
         next_slot: 1,
-        wall_before: 0.0,
-        cpu_before: 0.0,
     };
+    // (wall, CPU) seconds the run spent before this process took it up.
+    let mut before = (0.0, 0.0);
     if let Some(bytes) = ctx.resume {
-        let (saved, state, saved_scene): (LoopState, crate::solver::SolverState, S) =
+        let (saved, spent, state, saved_scene): (LoopState, _, crate::solver::SolverState, S) =
             postcard::from_bytes(bytes)
                 .map_err(|e| RunError::Resume(format!("the saved state does not decode: {e}")))?;
         if saved.header != header {
@@ -444,6 +444,7 @@ pub fn drive_until<K: Kernel, G: GradientForm, D: Domain, S: Serialize + Deseria
         }
         s.restore(state).map_err(RunError::Resume)?;
         ls = saved;
+        before = spent;
         scene = saved_scene;
     }
     let mut divergence = None;
@@ -528,17 +529,17 @@ pub fn drive_until<K: Kernel, G: GradientForm, D: Domain, S: Serialize + Deseria
             break;
         }
         if observer.checkpoint_due() {
-            let (wall, cpu) = (ls.wall_before, ls.cpu_before);
-            ls.wall_before += start.elapsed().as_secs_f64();
-            ls.cpu_before += clock.seconds() - cpu_start;
+            let spent = (
+                before.0 + start.elapsed().as_secs_f64(),
+                before.1 + clock.seconds() - cpu_start,
+            );
             let at = Progress {
                 t: s.t,
                 t_end,
                 step: s.step,
                 particles: s.particles.len(),
             };
-            observer.checkpoint(at, &encode(&ls, s, &scene));
-            (ls.wall_before, ls.cpu_before) = (wall, cpu);
+            observer.checkpoint(at, &encode(&ls, spent, s, &scene));
             s.times.lap(Phase::Output, &mut lap);
         }
     }
@@ -554,14 +555,12 @@ pub fn drive_until<K: Kernel, G: GradientForm, D: Domain, S: Serialize + Deseria
         unconverged,
         frames,
         frames_taken,
-        wall_before,
-        cpu_before,
         ..
     } = ls;
     let ts = TimeSeries { header, rows };
     // A resumed run's cost includes what the run before the checkpoint spent.
-    let wall = wall_before + start.elapsed().as_secs_f64();
-    let cpu = cpu_before + clock.seconds() - cpu_start;
+    let wall = before.0 + start.elapsed().as_secs_f64();
+    let cpu = before.1 + clock.seconds() - cpu_start;
     let steps = s.step.max(1) as f64;
     let p = &s.particles;
     let mut m = Map::new();
