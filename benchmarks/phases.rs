@@ -150,6 +150,7 @@ fn phases(c: &mut Criterion) {
                                     &p.pressure,
                                     i,
                                     operators::DummyGradient::Skip,
+                                    operators::PHatRule::All,
                                     |_, _| {},
                                 )
                                 .0;

@@ -141,6 +141,29 @@ pub enum DummyPressure {
     Centripetal,
 }
 
+/// Which neighbours P̂_i of the min-pressure gradient (seed Eq. 9) is the
+/// minimum over (docs/method.md §2.5.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PHat {
+    /// G1 as the seed writes it: i and its fluid and wall neighbours within
+    /// re_grad.
+    All,
+    /// [PROJ] i and its fluid neighbours only. A wall particle whose
+    /// pressure lies below every fluid pressure near it then attracts the
+    /// fluid (its P_j - P̂_i < 0) instead of lowering P̂_i, which under G1
+    /// turns the dummies behind it, at P_i + rho g·r_ij, into a repulsion
+    /// from the wall of about P_i - P_wall.
+    Fluid,
+    /// [PROJ] G1, but P̂_i = 0 where i or a fluid neighbour within re_grad
+    /// is a Surface particle. A truncated support counts its missing
+    /// neighbours at P̂_i; beside a free surface they are air at P = 0. G1
+    /// with suction kept counts them at the suction, and pushes the
+    /// particles near the surface out of the fluid by about (P_i - P̂_i)
+    /// per l0. Identical to G1 when no pressure is negative.
+    SurfaceZero,
+}
+
 /// WC-MPS: where an inflow particle's pressure comes from (docs/method.md
 /// §5.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -235,6 +258,9 @@ pub struct Variant {
     pub surface_theta: f64,
     pub wall: WallKind,
     pub dummy_pressure: DummyPressure,
+    /// min_pressure gradient: the neighbours P̂_i is the minimum over
+    /// ("all" as seed Eq. 9, or "fluid"); no effect on other forms.
+    pub p_hat: PHat,
     pub solver: SolverKind,
     /// Relative residual tolerance ||r|| <= tolerance ||b|| of the iterative solvers,
     /// on the matrix with f32 entries (`ppe::Entry`): on the unrounded one the
@@ -319,6 +345,7 @@ impl Default for Variant {
             surface_theta: 0.2,
             wall: WallKind::Staircase,
             dummy_pressure: DummyPressure::Hydrostatic,
+            p_hat: PHat::All,
             // Measured (README, "Performance"): the coarse-grid correction
             // keeps the PCG iterations nearly flat in N where IC(0) alone
             // grows like sqrt(N); with it, Jacobi needs a third more

@@ -8,7 +8,7 @@
 use crate::kernel::{Kernel, RefValues};
 use crate::math::{dot, norm2, sub, Real, Vec2};
 use crate::neighbors::NeighborList;
-use crate::particles::Kind;
+use crate::particles::{Flag, Kind};
 use rayon::prelude::*;
 
 /// The spatial dimension d of the operator prefactors.
@@ -204,10 +204,29 @@ pub fn dummy_pressure(p_i: Real, hydro: Real) -> Real {
     (p_i + hydro).max(p_i.min(0.0))
 }
 
+/// What P̂_i of the min-pressure gradient is taken over (`p_hat`,
+/// docs/method.md §2.5.1). In sum_j (P_j - P̂_i) w r_ij / r_ij^2 a missing
+/// neighbour counts as one at P̂_i: where the support is full the choice
+/// cancels (sum_j w r_ij / r_ij^2 = 0 on a regular lattice), where it is
+/// truncated it is the pressure the missing side is taken to have.
+#[derive(Clone, Copy, Debug)]
+pub enum PHatRule<'a> {
+    /// G1 as seed Eq. 9: i and its fluid, wall and inflow neighbours.
+    All,
+    /// i and its fluid and inflow neighbours; a wall below all of them
+    /// attracts instead of lowering P̂_i.
+    Fluid,
+    /// G1, but 0 (the atmosphere) where i or a fluid neighbour within re is
+    /// a Surface particle (these flags): beside a free surface the missing
+    /// neighbours are air at P = 0. With every P >= 0 this is G1 exactly.
+    SurfaceZero(&'a [Flag]),
+}
+
 /// Gradient (d/n0) sum_j f_ij r_ij w(r_ij)/r_ij^2 of a scalar field at one
 /// particle, over every neighbour within re, with the pair factor of `G`,
 /// and P̂_i (G1, seed Eq. 9: the minimum over i and its non-dummy
-/// neighbours within re; P_i for forms without it).
+/// neighbours within re, changed by `rule`, [`PHatRule`]; P_i for forms
+/// without it).
 ///
 /// One pass over the neighbours: with f_ij = P_j + offset_i the sum splits
 /// into sum_j P_j c_ij r_ij + offset_i sum_j c_ij r_ij (c = w/r^2), so P̂_i
@@ -224,8 +243,11 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
     phi: &[Real],
     i: usize,
     dummy: DummyGradient<'_>,
+    rule: PHatRule<'_>,
     mut seen: impl FnMut(usize, Real),
 ) -> (Vec2, Real) {
+    let walls_in_min = !matches!(rule, PHatRule::Fluid);
+    let mut surface_near = false;
     let pi = g.pos[i];
     let re2 = rv.re * rv.re;
     let p_i = phi[i];
@@ -252,9 +274,12 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
                     frame,
                 },
             ) => dummy_pressure(p_i, rho * frame.g_dot_r(gravity, i, r)),
-            _ => {
-                if G::USES_MIN {
+            (kind, _) => {
+                if G::USES_MIN && (walls_in_min || kind != Kind::Wall) {
                     p_hat = p_hat.min(phi[j]);
+                }
+                if let PHatRule::SurfaceZero(flag) = rule {
+                    surface_near |= kind == Kind::Fluid && flag[j] == Flag::Surface;
                 }
                 phi[j]
             }
@@ -267,6 +292,11 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
         sp[1] += p_j * c * r[1];
         s1[0] += c * r[0];
         s1[1] += c * r[1];
+    }
+    if let PHatRule::SurfaceZero(flag) = rule {
+        if G::USES_MIN && (surface_near || flag[i] == Flag::Surface) {
+            p_hat = 0.0;
+        }
     }
     let k = G::offset(p_i, p_hat);
     let a = DIM / rv.n0;

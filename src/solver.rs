@@ -12,7 +12,7 @@ use std::marker::PhantomData;
 
 use crate::boundary::Domain;
 use crate::config::{
-    Collision, DummyPressure, InflowPressure, NegativePressure, PressureKind, SolverKind,
+    Collision, DummyPressure, InflowPressure, NegativePressure, PHat, PressureKind, SolverKind,
     SourceKind, SurfaceRule, Variant,
 };
 use crate::diagnostics::{Checks, Divergence, Guard, Limits, Proximity};
@@ -60,6 +60,8 @@ pub struct Params {
     pub reorder_interval: usize,
     pub collision: Collision,
     pub dummy: DummyPressure,
+    /// Which neighbours P̂_i is the minimum over (`p_hat`).
+    pub p_hat: PHat,
     pub negative: NegativePressure,
     /// A of the particle shifting (0 = none), `solver/shifting.rs`.
     pub shifting: Real,
@@ -128,6 +130,7 @@ impl Params {
             reorder_interval: v.reorder_interval,
             collision: v.collision.clone(),
             dummy: v.dummy_pressure,
+            p_hat: v.p_hat,
             negative: v.negative_pressure,
             shifting: v.shifting,
             compressibility: v.compressibility,

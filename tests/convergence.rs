@@ -17,7 +17,7 @@ use mpsbench::harness::convergence::log_slope;
 use mpsbench::kernel::{CubicSpline, Kernel, RefValues, Standard, Wendland};
 use mpsbench::math::Vec2;
 use mpsbench::neighbors::{CellList, NeighborList};
-use mpsbench::operators::{self, DummyGradient, Geometry, MinPressure, Toyoda};
+use mpsbench::operators::{self, DummyGradient, Geometry, MinPressure, PHatRule, Toyoda};
 use mpsbench::particles::Kind;
 
 const L: f64 = 1.0;
@@ -81,10 +81,24 @@ fn errors<K: Kernel>(l0: f64, eps: f64) -> [f64; 3] {
     let phi: Vec<f64> = pos.iter().map(|&p| f(p)).collect();
     let exact = grad_f(X0);
     let err = |v: Vec2| ((v[0] - exact[0]).powi(2) + (v[1] - exact[1]).powi(2)).sqrt();
-    let (g1, _) =
-        operators::gradient_at::<K, MinPressure>(g, &rv, &phi, 0, DummyGradient::Skip, |_, _| {});
-    let (g2, _) =
-        operators::gradient_at::<K, Toyoda>(g, &rv, &phi, 0, DummyGradient::Skip, |_, _| {});
+    let (g1, _) = operators::gradient_at::<K, MinPressure>(
+        g,
+        &rv,
+        &phi,
+        0,
+        DummyGradient::Skip,
+        PHatRule::All,
+        |_, _| {},
+    );
+    let (g2, _) = operators::gradient_at::<K, Toyoda>(
+        g,
+        &rv,
+        &phi,
+        0,
+        DummyGradient::Skip,
+        PHatRule::All,
+        |_, _| {},
+    );
     let lap = operators::laplacian_at::<K>(g, &rv, &phi, 0);
     [err(g1), err(g2), (lap - lap_f(X0)).abs()]
 }

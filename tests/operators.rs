@@ -5,8 +5,8 @@
 use mpsbench::kernel::{CubicSpline, Kernel, RefValues, Standard, Wendland};
 use mpsbench::math::Vec2;
 use mpsbench::neighbors::{CellList, NeighborList};
-use mpsbench::operators::{self, DummyGradient, Geometry, MinPressure, Toyoda};
-use mpsbench::particles::Kind;
+use mpsbench::operators::{self, DummyGradient, Geometry, MinPressure, PHatRule, Toyoda};
+use mpsbench::particles::{Flag, Kind};
 
 /// Wendland with the seed's printed constant 7/(pi re^2); the table in §1.4
 /// lists n0 with it, while the code uses C = 1 (the constant cancels).
@@ -82,15 +82,21 @@ fn lattice(m: i64, l0: f64) -> Vec<Vec2> {
     pos
 }
 
+/// The neighbours within `re` of particle 0 (the only one the tests read).
+fn neighbours_of_0(pos: &[Vec2], re: f64) -> NeighborList {
+    let mut cells = CellList::default();
+    cells.build(pos, re);
+    let mut nbr = NeighborList::default();
+    nbr.build(&cells, pos, re, |i| i == 0);
+    nbr
+}
+
 fn check_kernel<K: Kernel>() {
     let l0 = 0.01;
     for re in [2.1, 3.1, 4.0] {
         let pos = lattice(6, l0);
         let kind = vec![Kind::Fluid; pos.len()];
-        let mut cells = CellList::default();
-        cells.build(&pos, re * l0);
-        let mut nbr = NeighborList::default();
-        nbr.build(&cells, &pos, re * l0, |i| i == 0);
+        let nbr = neighbours_of_0(&pos, re * l0);
         let g = Geometry {
             pos: &pos,
             kind: &kind,
@@ -115,6 +121,7 @@ fn check_kernel<K: Kernel>() {
             &phi,
             0,
             DummyGradient::Skip,
+            PHatRule::All,
             |_, _| {},
         );
         assert!(
@@ -122,8 +129,15 @@ fn check_kernel<K: Kernel>() {
             "{} re={re}: G1 {gm:?}",
             K::NAME
         );
-        let (gt, _) =
-            operators::gradient_at::<K, Toyoda>(g, &rv, &phi, 0, DummyGradient::Skip, |_, _| {});
+        let (gt, _) = operators::gradient_at::<K, Toyoda>(
+            g,
+            &rv,
+            &phi,
+            0,
+            DummyGradient::Skip,
+            PHatRule::All,
+            |_, _| {},
+        );
         assert!(
             (gt[0] - a).abs() < 1e-9 && (gt[1] - b).abs() < 1e-9,
             "{} re={re}: G2 {gt:?}",
@@ -191,4 +205,75 @@ fn centripetal_dummy_term_adds_to_gravity() {
     assert_eq!(dummy_pressure(-50.0, 1000.0 * gr), -50.0);
     let d1 = dummy_pressure(-50.0, 1000.0 * f.g_dot_r(g, 0, below));
     assert!((d1 - (-50.0 + 98.1)).abs() < 1e-9, "{d1}");
+}
+
+/// `p_hat = "fluid"` (docs/method.md §2.5.1): a sheet one row thick on a
+/// flat wall whose particles carry suction. Particle 0 sits in the fluid
+/// row y = 0, the wall row is at y = -l0, dummies fill y = -2 l0 .. -4 l0,
+/// nothing lies above (the sheet's free side), no gravity (so D1 gives the
+/// dummies P_i). The fluid is at P = 0, the wall at -1.
+///
+/// G1 over fluid and walls takes P̂ = -1 from the wall, so the fluid row
+/// and the dummies weigh +1 and the wall row 0: the dummies push the
+/// particle up, off the wall. Over the fluid only, P̂ = 0: the wall row
+/// weighs -1 and pulls it down. `SurfaceZero` is G1 until a fluid
+/// neighbour is Surface, then takes P̂ = 0 as well. The sign of the normal
+/// component is the whole point, and the tangential one vanishes by
+/// symmetry (round-off).
+#[test]
+fn p_hat_over_fluid_lets_a_wall_under_suction_hold_a_thin_sheet() {
+    let l0 = 0.01;
+    let re = 3.1;
+    let mut pos = vec![[0.0, 0.0]];
+    let mut kind = vec![Kind::Fluid];
+    for j in 0..=4i64 {
+        for i in -6..=6i64 {
+            if (i, j) == (0, 0) {
+                continue;
+            }
+            pos.push([i as f64 * l0, -(j as f64) * l0]);
+            kind.push(match j {
+                0 => Kind::Fluid,
+                1 => Kind::Wall,
+                _ => Kind::Dummy,
+            });
+        }
+    }
+    let phi: Vec<f64> = kind
+        .iter()
+        .map(|k| if *k == Kind::Wall { -1.0 } else { 0.0 })
+        .collect();
+    let nbr = neighbours_of_0(&pos, re * l0);
+    let g = Geometry {
+        pos: &pos,
+        kind: &kind,
+        nbr: &nbr,
+    };
+    let rv = RefValues::compute::<Wendland>(re, l0);
+    let dummy = DummyGradient::Hydrostatic {
+        rho: 1000.0,
+        gravity: [0.0, 0.0],
+    };
+    let grad = |rule| {
+        operators::gradient_at::<Wendland, MinPressure>(g, &rv, &phi, 0, dummy, rule, |_, _| {})
+    };
+    let (all, p_hat_all) = grad(PHatRule::All);
+    let (fluid, p_hat_fluid) = grad(PHatRule::Fluid);
+    assert_eq!((p_hat_all, p_hat_fluid), (-1.0, 0.0));
+    // SurfaceZero: G1 unless a fluid neighbour (or i) is Surface, then 0.
+    let inner = vec![Flag::Inner; pos.len()];
+    let (g_inner, p_hat_inner) = grad(PHatRule::SurfaceZero(&inner));
+    assert_eq!((g_inner, p_hat_inner), (all, -1.0));
+    let mut top = inner.clone();
+    top[7] = Flag::Surface; // the fluid particle at (l0, 0)
+    assert_eq!(pos[7], [l0, 0.0]);
+    let (g_top, p_hat_top) = grad(PHatRule::SurfaceZero(&top));
+    assert_eq!(p_hat_top, 0.0);
+    assert!(g_top[1] > 0.0, "beside a Surface particle: {g_top:?}");
+    // The acceleration is -grad P / rho: up (off the wall) where grad_y < 0.
+    assert!(all[1] < 0.0, "G1 over fluid and walls: {all:?}");
+    assert!(fluid[1] > 0.0, "G1 over fluid: {fluid:?}");
+    for gr in [all, fluid] {
+        assert!(gr[0].abs() < 1e-9 * gr[1].abs(), "tangential part {gr:?}");
+    }
 }

@@ -17,6 +17,16 @@
 //!   attached first row).
 //! * `crest_pressure_min`: the minimum of the time-averaged wall pressure
 //!   p/(rho g Hd) over the crest, x/Hd in [-0.3, 2.09], and its x/Hd.
+//! * `sheet_density_min`: at the same stations, the mean n*/n0 of the
+//!   fluid particles in the strip (from the wall out to the cap), averaged
+//!   over the window (all particles of all samples together); its minimum
+//!   and where. An incompressible sheet keeps its particles at n0 inside
+//!   and its two rows under the free surface at 0.92 and 0.64 n0 (re_n =
+//!   3.1 l0, a flat surface), so a sheet of k >= 4 rows on a wall averages
+//!   at least about 0.85; a sheet whose particles have drifted apart into
+//!   a spray (each one Surface, at P = 0, so nothing pulls them together
+//!   again) averages far less, and the spray stands that much higher
+//!   above the face.
 
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +43,9 @@ pub struct GapStations {
     x_over_hd: Vec<Real>,
     sum: Vec<Real>,
     samples: usize,
+    /// Per station: sum of n*/n0 and number of fluid particles in the strip.
+    density_sum: Vec<Real>,
+    density_count: Vec<usize>,
     /// Gap recorded where no fluid particle is in the strip (m).
     cap: Real,
     l0: Real,
@@ -67,6 +80,8 @@ impl GapStations {
             x_over_hd: s.iter().map(|&s| curve.point(s)[0] / hd).collect(),
             sum: vec![0.0; n],
             samples: 0,
+            density_sum: vec![0.0; n],
+            density_count: vec![0; n],
             cap,
             l0,
         }
@@ -89,6 +104,47 @@ impl GapStations {
             }
         }
         gap
+    }
+
+    /// Adds one sample of the sheet density: every fluid particle in a
+    /// station's strip (|tangential offset| <= l0, normal distance in
+    /// [-l0, cap)) adds its n*/n0 (`n` the number densities, `n0` their
+    /// reference) to that station.
+    pub fn add_density(&mut self, pos: &[Vec2], kind: &[Kind], n: &[Real], n0: Real) {
+        let l0 = self.l0;
+        for ((r, _), &ni) in pos
+            .iter()
+            .zip(kind)
+            .zip(n)
+            .filter(|((_, k), _)| **k == Kind::Fluid)
+        {
+            for k in 0..self.foot.len() {
+                let rel = sub(*r, self.foot[k]);
+                let d = dot(rel, self.normal[k]);
+                if d > -l0 && d < self.cap && dot(rel, self.tangent[k]).abs() <= l0 {
+                    self.density_sum[k] += ni / n0;
+                    self.density_count[k] += 1;
+                }
+            }
+        }
+    }
+
+    /// (x/Hd, mean n*/n0 in the strip) per station that saw fluid.
+    pub fn density_average(&self) -> Vec<(Real, Real)> {
+        self.x_over_hd
+            .iter()
+            .zip(self.density_sum.iter().zip(&self.density_count))
+            .filter(|(_, (_, &c))| c > 0)
+            .map(|(&x, (&s, &c))| (x, s / c as Real))
+            .collect()
+    }
+
+    /// The lowest mean sheet density and its x/Hd; `None` without samples.
+    pub fn density_min(&self) -> Option<(Real, Real)> {
+        self.density_average()
+            .into_iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(x, d)| (d, x))
     }
 
     /// Adds one sample of [`GapStations::measure`].
@@ -194,6 +250,56 @@ mod tests {
         let r2 = st2.result().unwrap();
         assert!((r2.max_l0 - 0.5).abs() < 1e-9, "{r2:?}");
         assert!(r2.attached);
+    }
+
+    /// A sheet of 6 lattice rows on a flat wall whose particles carry
+    /// n*/n0 = 1, except a stretch x in [4, 6) where the sheet has spread
+    /// into a spray at 0.4: the mean per station is the known value, the
+    /// minimum lies in the spray, and particles beyond the cap, behind the
+    /// wall or of another kind do not count.
+    #[test]
+    fn sheet_density_of_a_sheet_with_a_spray() {
+        let l0 = 0.1;
+        let wall = Curve::new(vec![Segment::Line {
+            a: [0.0, 0.0],
+            b: [10.0, 0.0],
+        }])
+        .unwrap();
+        let mut st = GapStations::new(&wall, [0.0, 0.0], [10.0, 0.0], 1.0, l0, 20.0 * l0);
+        let (mut pos, mut kind, mut n) = (Vec::new(), Vec::new(), Vec::new());
+        for i in 0..100 {
+            let x = (i as Real + 0.5) * l0;
+            let spray = (4.0..6.0).contains(&x);
+            for j in 0..6 {
+                pos.push([x, (0.5 + j as Real) * l0]);
+                kind.push(Kind::Fluid);
+                n.push(if spray { 0.4 } else { 1.0 } * 2.0);
+            }
+            // Beyond the cap, behind the wall, a wall particle: ignored.
+            for (y, k) in [
+                (25.0 * l0, Kind::Fluid),
+                (-2.0 * l0, Kind::Fluid),
+                (-0.5 * l0, Kind::Wall),
+            ] {
+                pos.push([x, y]);
+                kind.push(k);
+                n.push(0.1);
+            }
+        }
+        st.add_density(&pos, &kind, &n, 2.0);
+        st.add_density(&pos, &kind, &n, 2.0);
+        let avg = st.density_average();
+        let at = |x: Real| avg.iter().find(|(xs, _)| (xs - x).abs() < 1e-9).unwrap().1;
+        assert!((at(2.0) - 1.0).abs() < 1e-12, "{}", at(2.0));
+        assert!((at(5.0) - 0.4).abs() < 1e-12, "{}", at(5.0));
+        let (d, x) = st.density_min().unwrap();
+        assert!(
+            (d - 0.4).abs() < 1e-12 && (4.0..6.0).contains(&x),
+            "{d} at {x}"
+        );
+        // Without samples there is nothing to report.
+        let empty = GapStations::new(&wall, [0.0, 0.0], [10.0, 0.0], 1.0, l0, 20.0 * l0);
+        assert!(empty.density_min().is_none());
     }
 
     /// No fluid over part of the wall: those stations record the cap.

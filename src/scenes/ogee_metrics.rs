@@ -462,6 +462,19 @@ pub fn wall_pressure_figure(wall: &[(Real, Real)]) -> String {
     )
 }
 
+pub fn sheet_density_figure(density: &[(Real, Real)]) -> String {
+    plot::lines_over_points(
+        "Ogee spillway: sheet density along crest and face (time-averaged)",
+        "x / Hd",
+        "mean n* / n0 of the fluid over each wall station",
+        &[(
+            "fluid in the strip of each station".into(),
+            density.to_vec(),
+        )],
+        ("", &[]),
+    )
+}
+
 /// Fluid particles (x, y, p, |u|) and wall positions at one time.
 #[derive(Serialize, Deserialize)]
 pub struct Snapshot {

@@ -275,6 +275,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(
     let u_in = solver.open.as_ref().map_or(0.0, |o| o.u_in);
     let q = solver.open.as_ref().map_or(c.q, |o| o.q());
     let (lo, hi) = PROFILE_RANGE_HD;
+    let n0 = solver.params.radii.n.n0;
     let stations = WallStations::new(&solver.domain.curve, c, l0);
     // Separation gap over the crest and the face, x/Hd in [0, 3.27] (the toe).
     let toe = c.geometry(-10.0 * hd, 10.0 * hd).toe();
@@ -330,6 +331,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(
                 profile.accumulate(&prof);
                 wall_avg.add(&stations.measure(p, &s.domain.curve, l0));
                 gaps.add(&gaps.measure(&p.pos, &p.kind));
+                gaps.add_density(&p.pos, &p.kind, &p.n, n0);
             }
             while snaps.len() < targets.len() && s.t >= targets[snaps.len()] {
                 snaps.push(om::Snapshot::capture(s.t, p));
@@ -415,6 +417,9 @@ pub fn run<K: Kernel, Gr: GradientForm>(
         json!(gap.map(|g| g.x_over_hd)),
     );
     m.insert("attached".into(), json!(gap.map(|g| g.attached)));
+    let sheet = gaps.density_min();
+    m.insert("sheet_density_min".into(), json!(sheet.map(|v| v.0)));
+    m.insert("sheet_density_min_x".into(), json!(sheet.map(|v| v.1)));
     if let Some(r) = &reference {
         let e = om::profile_error(&avg_profile, r);
         m.insert("profile_rmse_hd".into(), json!(e.rmse));
@@ -436,6 +441,11 @@ pub fn run<K: Kernel, Gr: GradientForm>(
         "separation_gap.csv".into(),
         om::xy_csv("x_over_hd,gap_over_l0", &gaps.average()),
     ));
+    let density = gaps.density_average();
+    out.files.push((
+        "sheet_density.csv".into(),
+        om::xy_csv("x_over_hd,n_over_n0", &density),
+    ));
     out.figures.push((
         "free_surface.svg".into(),
         om::profile_figure(&avg_profile, &outline, reference.as_deref(), &window),
@@ -443,6 +453,10 @@ pub fn run<K: Kernel, Gr: GradientForm>(
     out.figures.push((
         "wall_pressure.svg".into(),
         om::wall_pressure_figure(&wall_p),
+    ));
+    out.figures.push((
+        "sheet_density.svg".into(),
+        om::sheet_density_figure(&density),
     ));
     for s in &snaps {
         out.figures.extend(s.figures(drop, u_ref));

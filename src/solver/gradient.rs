@@ -1,11 +1,11 @@
 //! The pressure-gradient correction terms (docs/method.md §1.3, §3.3, §3.5).
 
 use super::{Params, RHO};
-use crate::config::DummyPressure;
+use crate::config::{DummyPressure, PHat};
 use crate::diagnostics::Proximity;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec2};
-use crate::operators::{self, Centripetal, DummyGradient, Geometry, GradientForm, DIM};
+use crate::operators::{self, Centripetal, DummyGradient, Geometry, GradientForm, PHatRule, DIM};
 use crate::particles::{Flag, Kind};
 use crate::wall_contact::WallContact;
 use rayon::prelude::*;
@@ -28,7 +28,8 @@ pub(crate) struct ProximityOut<'a> {
 
 /// <grad P>_i for every fluid particle with the pair factor of `G`; dummy
 /// neighbours carry P_j = P_i + rho g·r_ij under D1 and are skipped under D0.
-/// P̂_i (G1) is the minimum over the F/W/I neighbours within re_grad. With
+/// P̂_i (G1) is the minimum over the F/W/I neighbours within re_grad (F/I
+/// only under `p_hat = "fluid"`). With
 /// BC-C (`wall`) the wall-weight part is added in the same pass, with the
 /// same P̂_i.
 ///
@@ -66,6 +67,11 @@ pub(crate) fn pressure_gradient<K: Kernel, G: GradientForm>(
             frame,
         },
     };
+    let rule = match prm.p_hat {
+        PHat::All => PHatRule::All,
+        PHat::Fluid => PHatRule::Fluid,
+        PHat::SurfaceZero => PHatRule::SurfaceZero(flag),
+    };
     let rv = &prm.radii.grad;
     let c = DIM / rv.n0;
     out.par_iter_mut()
@@ -80,7 +86,8 @@ pub(crate) fn pressure_gradient<K: Kernel, G: GradientForm>(
             }
             let mut prox = Proximity::new(prm.l0);
             let seen = |j: usize, d2: Real| prox.pair(d2, geo.kind[j], flag[j]);
-            let (grad, p_hat) = operators::gradient_at::<K, G>(geo, rv, pressure, i, dummy, seen);
+            let (grad, p_hat) =
+                operators::gradient_at::<K, G>(geo, rv, pressure, i, dummy, rule, seen);
             *o = grad;
             (*near, *int) = (prox.d2min, flag[i] == Flag::Inner && !prox.boundary_near);
             if let Some(wc) = wall.filter(|wc| wc.delta[i].is_finite()) {
