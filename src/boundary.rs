@@ -18,6 +18,13 @@ pub trait Domain: Sync + Send {
         (0.0, self.normal(p))
     }
 
+    /// Whether `p` lies beyond the solid, outside the walls (a particle
+    /// there went over a wall and left the domain: lost, not inside the
+    /// wall). Only a domain whose walls have a known thickness can tell.
+    fn outside_walls(&self, _p: Vec2) -> bool {
+        false
+    }
+
     /// Unit wall normal toward the fluid: the normalised gradient of phi by
     /// central differences (step 1e-6 of the box size).
     fn normal(&self, p: Vec2) -> Vec2 {
@@ -85,6 +92,11 @@ pub fn staircase(
 pub struct BoxDomain {
     pub width: Real,
     pub top: Real,
+    /// The solid behind the inner faces of the floor and the side walls:
+    /// (N_d + 1) l0, the wall and dummy layers [`BoxDomain::add_walls`]
+    /// builds. Below `top` and farther than this from the fluid region is
+    /// the outside of the tank.
+    pub thickness: Real,
 }
 
 impl Domain for BoxDomain {
@@ -115,6 +127,14 @@ impl Domain for BoxDomain {
     fn bounds(&self) -> (Vec2, Vec2) {
         let m = 0.5 * self.width.max(self.top);
         ([-m, -m], [self.width + m, self.top + m])
+    }
+
+    /// Below the top of the walls and more than `thickness` outside the
+    /// fluid region: beside or under the tank, which only a particle that
+    /// flew over a side wall can reach (phi there is the depth it would have
+    /// inside an endless wall, tens of l0, not a penetration).
+    fn outside_walls(&self, p: Vec2) -> bool {
+        p[1] <= self.top && self.tall_walls_phi(p) < -self.thickness
     }
 }
 

@@ -779,12 +779,17 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     let speed = norm(u);
                     c.max_speed = c.max_speed.max(speed);
                     c.kinetic_energy += 0.5 * RHO * l0 * l0 * speed * speed;
-                    let phi = domain.phi(r);
-                    c.min_phi = c.min_phi.min(phi);
-                    if phi < 0.0 {
-                        c.penetrating += 1;
+                    // A particle that went over a wall and out of the domain
+                    // is lost, not deep inside the wall.
+                    let outside = domain.outside_walls(r);
+                    if !outside {
+                        let phi = domain.phi(r);
+                        c.min_phi = c.min_phi.min(phi);
+                        if phi < 0.0 {
+                            c.penetrating += 1;
+                        }
                     }
-                    if r[0] < lo[0] || r[1] < lo[1] || r[0] > hi[0] || r[1] > hi[1] {
+                    if outside || r[0] < lo[0] || r[1] < lo[1] || r[0] > hi[0] || r[1] > hi[1] {
                         c.lost += 1;
                     }
                     let d2min = if at_rstar {

@@ -157,7 +157,11 @@ fn malformed_reference_csvs_are_refused_with_the_column_named() {
 fn open_top_walls_end_at_the_tank_height() {
     use mpsbench::boundary::{BoxDomain, Domain};
     let (w, top, l0) = (0.2286, 0.17145, 0.05715 / 50.0);
-    let d = BoxDomain { width: w, top };
+    let d = BoxDomain {
+        width: w,
+        top,
+        thickness: 4.0 * l0,
+    };
     // One spacing beside the far wall line, above and below the top.
     let above = d.phi([w + l0, top + 100.0 * l0]);
     assert!(
@@ -178,4 +182,61 @@ fn open_top_walls_end_at_the_tank_height() {
             "x = {x}: {a} vs {b}"
         );
     }
+}
+
+/// A particle that flew over a side wall and came down beside the tank is
+/// outside the walls (lost), not inside them: below the top and farther
+/// than the wall's thickness from the fluid region. Inside the wall band,
+/// above the top and in the tank it is not.
+#[test]
+fn beside_the_tank_is_outside_the_walls() {
+    use mpsbench::boundary::{BoxDomain, Domain};
+    let (w, top, l0) = (0.2286, 0.17145, 0.05715 / 50.0);
+    let d = BoxDomain {
+        width: w,
+        top,
+        thickness: 4.0 * l0,
+    };
+    for (p, outside) in [
+        ([w + 4.5 * l0, 0.5 * top], true),
+        ([-30.0 * l0, 0.1 * top], true),
+        ([0.5 * w, -5.0 * l0], true),
+        ([w + 3.5 * l0, 0.5 * top], false),
+        ([-1.0 * l0, 0.5 * top], false),
+        ([w + 30.0 * l0, top + l0], false),
+        ([0.5 * w, 0.5 * top], false),
+    ] {
+        assert_eq!(d.outside_walls(p), outside, "{p:?}, phi {}", d.phi(p));
+    }
+}
+
+/// A fluid particle that has come down beside the tank (over the far wall,
+/// below its top) is lost, not a penetration: a step with one such particle
+/// warns of a lost particle and goes on. Before the walls had a thickness
+/// it read as 10 l0 inside the wall, and the penetration rule (deeper than
+/// l0) stopped the run.
+#[test]
+fn a_particle_beside_the_tank_is_lost_not_inside_the_wall() {
+    use mpsbench::boundary::Domain;
+    use mpsbench::kernel::Wendland;
+    use mpsbench::operators::MinPressure;
+    use mpsbench::scenes::dam_break;
+    let c = DamBreakConfig {
+        a_over_l0: 10.0,
+        ..Default::default()
+    };
+    let mut s =
+        dam_break::solver::<Wendland, MinPressure>(&c, &mpsbench::config::Variant::default());
+    let l0 = s.params.l0;
+    let i = (0..s.particles.len())
+        .find(|&i| s.particles.kind[i] == Kind::Fluid)
+        .unwrap();
+    // Beside the far wall's outer face, half-way up, at rest.
+    s.particles.pos[i] = [c.tank_length + 10.0 * l0, 0.5 * c.tank_height];
+    s.particles.vel[i] = [0.0, 0.0];
+    assert!(s.domain.outside_walls(s.particles.pos[i]));
+    let stop = s.step();
+    assert!(stop.is_none(), "{stop:?}");
+    let w = &s.guard.warnings;
+    assert_eq!((w.lost, w.penetration), (1, 0), "{w:?}");
 }

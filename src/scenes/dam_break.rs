@@ -200,17 +200,20 @@ impl DamBreakConfig {
         Ok(())
     }
 
-    fn domain(&self) -> BoxDomain {
+    /// The tank as a domain, its walls `nd` dummy layers thick behind the
+    /// wall row.
+    fn domain(&self, nd: usize) -> BoxDomain {
         BoxDomain {
             width: self.tank_length,
             top: self.tank_height,
+            thickness: (nd + 1) as Real * self.l0(),
         }
     }
 }
 
 /// The column at rest with hydrostatic pressure, the tank walls around it.
 pub fn build(c: &DamBreakConfig, nd: usize) -> Particles {
-    c.domain().water_column(
+    c.domain(nd).water_column(
         (c.column_width, c.column_height),
         c.l0(),
         nd,
@@ -410,7 +413,7 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
         l0,
         fixed_dt: variant.dt.is_some(),
     };
-    Solver::new(particles, params, c.domain(), limits)
+    Solver::new(particles, params, c.domain(nd), limits)
 }
 
 /// Runs the dam break with kernel `K` and gradient form `Gr`.

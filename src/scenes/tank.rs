@@ -127,18 +127,19 @@ impl TankConfig {
     }
 }
 
-/// The tank as a domain.
-pub fn domain(c: &TankConfig) -> BoxDomain {
+/// The tank as a domain, its walls `nd` dummy layers thick behind the wall row.
+pub fn domain(c: &TankConfig, nd: usize) -> BoxDomain {
     BoxDomain {
         width: c.width,
         top: c.wall_height,
+        thickness: (nd + 1) as Real * c.l0(),
     }
 }
 
 /// Fluid on the lattice ((i + 1/2) l0, (j + 1/2) l0), walls and dummies below
 /// and beside it, all at rest with the hydrostatic pressure rho g (H - y).
 pub fn build(c: &TankConfig, nd: usize) -> Particles {
-    domain(c).water_column((c.width, c.depth), c.l0(), nd, c.perturbation, c.seed)
+    domain(c, nd).water_column((c.width, c.depth), c.l0(), nd, c.perturbation, c.seed)
 }
 
 /// Time averages of the §6.1 metrics over the second half of the run.
@@ -285,7 +286,7 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
     let nd = dummy_layers(params.radii.re_max() / l0);
     let particles = build(c, nd);
     let fluid = particles.count(Kind::Fluid) as f64;
-    let domain = domain(c);
+    let domain = domain(c, nd);
     let mass = RHO * l0 * l0 * fluid;
     let limits = Limits {
         u_cap: 3.0 * (2.0 * G * c.depth).sqrt(),

@@ -95,6 +95,7 @@ mod tests {
         let tank = BoxDomain {
             width: 1.0,
             top: 1.0,
+            thickness: 0.1,
         };
         let mut p = Particles::default();
         for (r, u, k) in [
