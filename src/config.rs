@@ -162,6 +162,11 @@ pub enum PHat {
     /// particles near the surface out of the fluid by about (P_i - P̂_i)
     /// per l0. Identical to G1 when no pressure is negative.
     SurfaceZero,
+    /// [PROJ] G1, but P̂_i = 0 at a Surface particle i only: the free
+    /// surface is not pushed out of the fluid by the suction below it (it
+    /// is pulled in by it), while every Inner particle keeps G1's
+    /// repulsive form. Identical to G1 when no pressure is negative.
+    SurfaceOnly,
 }
 
 /// WC-MPS: where an inflow particle's pressure comes from (docs/method.md

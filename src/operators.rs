@@ -220,6 +220,10 @@ pub enum PHatRule<'a> {
     /// a Surface particle (these flags): beside a free surface the missing
     /// neighbours are air at P = 0. With every P >= 0 this is G1 exactly.
     SurfaceZero(&'a [Flag]),
+    /// G1, but 0 at a Surface particle i itself (these flags): the free
+    /// surface's own missing neighbours are air, while the Inner particles
+    /// beside it keep G1's repulsive form.
+    SurfaceOnly(&'a [Flag]),
 }
 
 /// Gradient (d/n0) sum_j f_ij r_ij w(r_ij)/r_ij^2 of a scalar field at one
@@ -293,10 +297,14 @@ pub fn gradient_at<K: Kernel, G: GradientForm>(
         s1[0] += c * r[0];
         s1[1] += c * r[1];
     }
-    if let PHatRule::SurfaceZero(flag) = rule {
-        if G::USES_MIN && (surface_near || flag[i] == Flag::Surface) {
-            p_hat = 0.0;
+    match rule {
+        PHatRule::SurfaceZero(flag)
+            if G::USES_MIN && (surface_near || flag[i] == Flag::Surface) =>
+        {
+            p_hat = 0.0
         }
+        PHatRule::SurfaceOnly(flag) if G::USES_MIN && flag[i] == Flag::Surface => p_hat = 0.0,
+        _ => {}
     }
     let k = G::offset(p_i, p_hat);
     let a = DIM / rv.n0;

@@ -293,6 +293,8 @@ fn run_with<K: Kernel, G: GradientForm>(
         "negative_pressure".into(),
         json!(enum_name(&v.negative_pressure)),
     );
+    m.insert("source_relaxation".into(), json!(v.source_relaxation));
+    m.insert("p_hat".into(), json!(enum_name(&v.p_hat)));
     m.insert("tolerance".into(), json!(v.tolerance));
     m.insert("t_end".into(), json!(cfg.scene.t_end()));
     m.insert("mpsbench_version".into(), json!(env!("CARGO_PKG_VERSION")));

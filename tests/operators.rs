@@ -217,7 +217,8 @@ fn centripetal_dummy_term_adds_to_gravity() {
 /// and the dummies weigh +1 and the wall row 0: the dummies push the
 /// particle up, off the wall. Over the fluid only, P̂ = 0: the wall row
 /// weighs -1 and pulls it down. `SurfaceZero` is G1 until a fluid
-/// neighbour is Surface, then takes P̂ = 0 as well. The sign of the normal
+/// neighbour is Surface, then takes P̂ = 0 as well; `SurfaceOnly` only
+/// when the particle itself is. The sign of the normal
 /// component is the whole point, and the tangential one vanishes by
 /// symmetry (round-off).
 #[test]
@@ -270,6 +271,13 @@ fn p_hat_over_fluid_lets_a_wall_under_suction_hold_a_thin_sheet() {
     let (g_top, p_hat_top) = grad(PHatRule::SurfaceZero(&top));
     assert_eq!(p_hat_top, 0.0);
     assert!(g_top[1] > 0.0, "beside a Surface particle: {g_top:?}");
+    // SurfaceOnly: G1 beside a Surface particle, 0 only at one.
+    assert_eq!(grad(PHatRule::SurfaceOnly(&top)), (all, -1.0));
+    let mut own = inner.clone();
+    own[0] = Flag::Surface;
+    let (g_own, p_hat_own) = grad(PHatRule::SurfaceOnly(&own));
+    assert_eq!(p_hat_own, 0.0);
+    assert!(g_own[1] > 0.0, "at a Surface particle: {g_own:?}");
     // The acceleration is -grad P / rho: up (off the wall) where grad_y < 0.
     assert!(all[1] < 0.0, "G1 over fluid and walls: {all:?}");
     assert!(fluid[1] > 0.0, "G1 over fluid: {fluid:?}");

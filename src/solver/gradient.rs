@@ -71,6 +71,7 @@ pub(crate) fn pressure_gradient<K: Kernel, G: GradientForm>(
         PHat::All => PHatRule::All,
         PHat::Fluid => PHatRule::Fluid,
         PHat::SurfaceZero => PHatRule::SurfaceZero(flag),
+        PHat::SurfaceOnly => PHatRule::SurfaceOnly(flag),
     };
     let rv = &prm.radii.grad;
     let c = DIM / rv.n0;
