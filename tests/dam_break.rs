@@ -202,7 +202,7 @@ fn beside_the_tank_is_outside_the_walls() {
         ([-30.0 * l0, 0.1 * top], true),
         ([0.5 * w, -5.0 * l0], true),
         ([w + 3.5 * l0, 0.5 * top], false),
-        ([-1.0 * l0, 0.5 * top], false),
+        ([-l0, 0.5 * top], false),
         ([w + 30.0 * l0, top + l0], false),
         ([0.5 * w, 0.5 * top], false),
     ] {
