@@ -92,18 +92,25 @@ impl GapStations {
     /// and -l0 < d < cap (a particle slightly behind the curve counts as
     /// gap 0), or `cap`.
     pub fn measure(&self, pos: &[Vec2], kind: &[Kind]) -> Vec<Real> {
-        let l0 = self.l0;
         let mut gap = vec![self.cap; self.foot.len()];
         for (r, _) in pos.iter().zip(kind).filter(|(_, k)| **k == Kind::Fluid) {
             for (k, g) in gap.iter_mut().enumerate() {
-                let rel = sub(*r, self.foot[k]);
-                let d = dot(rel, self.normal[k]);
-                if d > -l0 && d < *g && dot(rel, self.tangent[k]).abs() <= l0 {
-                    *g = d.max(0.0);
+                match self.strip_offset(k, *r) {
+                    Some(d) if d < *g => *g = d.max(0.0),
+                    _ => {}
                 }
             }
         }
         gap
+    }
+
+    /// The normal distance from station `k`'s wall point to `r` when `r`
+    /// lies in the station's strip (|tangential offset| <= l0) and less than
+    /// l0 behind the wall.
+    fn strip_offset(&self, k: usize, r: Vec2) -> Option<Real> {
+        let rel = sub(r, self.foot[k]);
+        let d = dot(rel, self.normal[k]);
+        (d > -self.l0 && dot(rel, self.tangent[k]).abs() <= self.l0).then_some(d)
     }
 
     /// Adds one sample of the sheet density: every fluid particle in a
@@ -111,7 +118,6 @@ impl GapStations {
     /// [-l0, cap)) adds its n*/n0 (`n` the number densities, `n0` their
     /// reference) to that station.
     pub fn add_density(&mut self, pos: &[Vec2], kind: &[Kind], n: &[Real], n0: Real) {
-        let l0 = self.l0;
         for ((r, _), &ni) in pos
             .iter()
             .zip(kind)
@@ -119,9 +125,7 @@ impl GapStations {
             .filter(|((_, k), _)| **k == Kind::Fluid)
         {
             for k in 0..self.foot.len() {
-                let rel = sub(*r, self.foot[k]);
-                let d = dot(rel, self.normal[k]);
-                if d > -l0 && d < self.cap && dot(rel, self.tangent[k]).abs() <= l0 {
+                if self.strip_offset(k, *r).is_some_and(|d| d < self.cap) {
                     self.density_sum[k] += ni / n0;
                     self.density_count[k] += 1;
                 }
