@@ -261,6 +261,11 @@ pub struct Variant {
     pub surface: SurfaceRule,
     /// theta_c of rule F3: the centroid threshold NPCD in units of l0.
     pub surface_theta: f64,
+    /// beta_N of the neighbour-count test (rule F2, docs/method.md §3.1):
+    /// a fluid particle that the density test flags Surface stays Inner
+    /// while it has at least beta_N N0 neighbours within re_n (N0: the
+    /// lattice count); 0 = no count test (the default). 0.85 in PolyMPS.
+    pub surface_count: f64,
     pub wall: WallKind,
     pub dummy_pressure: DummyPressure,
     /// min_pressure gradient: the neighbours P̂_i is the minimum over
@@ -348,6 +353,7 @@ impl Default for Variant {
             beta: 0.97,
             surface: SurfaceRule::Density,
             surface_theta: 0.2,
+            surface_count: 0.0,
             wall: WallKind::Staircase,
             dummy_pressure: DummyPressure::Hydrostatic,
             p_hat: PHat::All,
@@ -421,6 +427,13 @@ impl Variant {
                 "surface_theta",
                 self.surface_theta.to_string(),
                 "allowed: 0 < surface_theta < 1 (in units of l0)",
+            ));
+        }
+        if !(self.surface_count >= 0.0 && self.surface_count < 1.0) {
+            return Err(bad(
+                "surface_count",
+                self.surface_count.to_string(),
+                "allowed: 0 <= surface_count < 1 (a fraction of N0; 0 = off)",
             ));
         }
         for (key, re) in [

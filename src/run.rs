@@ -288,6 +288,7 @@ fn run_with<K: Kernel, G: GradientForm>(
     m.insert("wall".into(), json!(enum_name(&v.wall)));
     m.insert("beta".into(), json!(v.beta));
     m.insert("surface".into(), json!(enum_name(&v.surface)));
+    m.insert("surface_count".into(), json!(v.surface_count));
     m.insert("source".into(), json!(enum_name(&v.source)));
     m.insert(
         "negative_pressure".into(),

@@ -52,6 +52,8 @@ pub struct Params {
     pub beta: Real,
     pub surface: SurfaceRule,
     pub surface_theta: Real,
+    /// beta_N of rule F2 (0 = off).
+    pub surface_count: Real,
     /// nu (m^2/s).
     pub viscosity: Real,
     pub cfl: Real,
@@ -124,6 +126,7 @@ impl Params {
             beta: v.beta,
             surface: v.surface,
             surface_theta: v.surface_theta,
+            surface_count: v.surface_count,
             viscosity: v.viscosity,
             cfl: v.cfl,
             fixed_dt: v.dt,

@@ -12,7 +12,8 @@ use rayon::prelude::*;
 /// The number density n*_i = sum_j w(r_ij) over all neighbours within re_n
 /// (plus the BC-C wall term Z_n with `wall`), and from it the surface
 /// detection (docs/method.md §3.1, rule F1 or F3, with F6's exception for
-/// a void toward the wall, §2.5.1), plus the rules that a
+/// a void toward the wall, §2.5.1, and F2's for a fluid particle with a
+/// nearly full count of neighbours), plus the rules that a
 /// particle with fewer than 2 neighbours is Surface and a wall with no
 /// fluid within re_lap is Ignored. Dummies are never tested (n = 0,
 /// Ignored). One pass over the neighbours: the flags read only n*_i of the
@@ -29,6 +30,16 @@ pub(crate) fn density_and_flags<K: Kernel>(
     let centroid = prm.surface == SurfaceRule::DensityCentroid;
     let wall_gap = prm.surface == SurfaceRule::WallGap;
     let theta = prm.surface_theta * prm.l0;
+    // F2: the least neighbour count of a fluid particle that stays Inner
+    // below beta n0 (none when the test is off). Not beside the inflow
+    // buffer (docs/method.md §3.1): its velocity is imposed, and the fluid
+    // drawn away from it by the first surge is expansion the PPE cannot
+    // close there.
+    let count_min = if prm.surface_count > 0.0 {
+        prm.surface_count * prm.radii.n.count as Real
+    } else {
+        Real::INFINITY
+    };
     let (re_n2, re_l2) = (prm.radii.n.re.powi(2), prm.radii.lap.re.powi(2));
     flag.par_iter_mut()
         .zip(n.par_iter_mut())
@@ -42,7 +53,7 @@ pub(crate) fn density_and_flags<K: Kernel>(
                 return;
             }
             let pi = geo.pos[i];
-            let (mut count, mut fluid_near) = (0usize, false);
+            let (mut count, mut fluid_near, mut inflow_near) = (0usize, false, false);
             let (mut moment, mut wsum) = ([0.0, 0.0], 0.0);
             // F6: the weighted moment of the boundary neighbours alone.
             let mut toward_wall = [0.0, 0.0];
@@ -52,6 +63,7 @@ pub(crate) fn density_and_flags<K: Kernel>(
                 let r2 = norm2(r);
                 if r2 < re_n2 {
                     count += 1;
+                    inflow_near |= geo.kind[j] == Kind::Inflow;
                     let w = K::w(r2.sqrt(), re_n);
                     wsum += w;
                     if centroid || wall_gap {
@@ -74,6 +86,7 @@ pub(crate) fn density_and_flags<K: Kernel>(
                 Flag::Surface
             } else if *n < threshold
                 && (!centroid || norm(moment) > theta * wsum)
+                && !(k == Kind::Fluid && !inflow_near && count as Real >= count_min)
                 && !(wall_gap
                     && k == Kind::Fluid
                     && *n >= GAP_MIN_DENSITY * prm.radii.n.n0
@@ -187,6 +200,63 @@ mod tests {
         assert_eq!(rows_flagged(&prm), vec![1, 0]);
         prm.surface = SurfaceRule::DensityCentroid;
         assert_eq!(rows_flagged(&prm), vec![0]);
+    }
+
+    /// Rule F2 (`surface_count`): the density test alone flags a whole
+    /// interior that is uniformly 3 % stretched (n* below beta n0 = 0.97 n0
+    /// without any free surface); with the count test it stays Inner, since
+    /// every neighbour is there, except within re_n of an inflow buffer. On the flat free surface of the unstretched
+    /// block the count decides by row: the top row has 17 of N0 = 28
+    /// lattice neighbours (0.61), the second 22 (0.79), so beta_N = 0.75
+    /// keeps the second row Inner and 0.85 (PolyMPS) flags both, as F1 does.
+    #[test]
+    fn f2_keeps_a_full_support_inner_below_beta() {
+        let block = |h: Real| {
+            let mut p = Particles::default();
+            for j in 0..12 {
+                for i in 0..30 {
+                    p.push([i as Real * h, j as Real * h], Kind::Fluid);
+                }
+            }
+            p
+        };
+        let flags = |p: &Particles, count: Real| {
+            let v = Variant {
+                surface_count: count,
+                ..Variant::default()
+            };
+            let prm = Params::new::<Standard>(&v, 1.0, 0.0, 1.0);
+            assert_eq!(prm.radii.n.count, 28);
+            let nbr = neighbours(p, prm.radii.re_max());
+            let geo = Geometry {
+                pos: &p.pos,
+                kind: &p.kind,
+                nbr: &nbr,
+            };
+            let (mut flag, mut n) = (vec![Flag::Inner; p.len()], vec![0.0; p.len()]);
+            density_and_flags::<Standard>(geo, &prm, None, &mut n, &mut flag);
+            (flag, n, prm.beta * prm.radii.n.n0)
+        };
+        // Column 15, row 5: every lattice neighbour within re_n is in the block.
+        // Column 0 is an inflow buffer: within re_n of it F1 decides.
+        let (mid, by_inflow) = (5 * 30 + 15, 5 * 30 + 2);
+        let mut stretched = block(1.03);
+        for j in 0..12 {
+            stretched.kind[j * 30] = Kind::Inflow;
+        }
+        let (f1, n, threshold) = flags(&stretched, 0.0);
+        for i in [mid, by_inflow] {
+            assert!(n[i] < threshold, "the stretch must take n* below beta n0");
+            assert_eq!(f1[i], Flag::Surface);
+        }
+        let f2 = flags(&stretched, 0.85).0;
+        assert_eq!((f2[mid], f2[by_inflow]), (Flag::Inner, Flag::Surface));
+        // The free top of the unstretched block, middle column.
+        let p = block(1.0);
+        let top_two = |f: &[Flag]| (f[11 * 30 + 15], f[10 * 30 + 15]);
+        assert_eq!(top_two(&flags(&p, 0.0).0), (Flag::Surface, Flag::Surface));
+        assert_eq!(top_two(&flags(&p, 0.85).0), (Flag::Surface, Flag::Surface));
+        assert_eq!(top_two(&flags(&p, 0.75).0), (Flag::Surface, Flag::Inner));
     }
 
     /// Rule F5: a Surface wall next to Inner fluid becomes Inner; one next
