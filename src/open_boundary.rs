@@ -189,7 +189,7 @@ impl OpenBoundary {
 
     /// After the buffer moved by dt U_in: converts Inflow particles past
     /// x_in to Fluid, inserts new columns at the back, deletes fluid past
-    /// x_out or outside the box. Returns true when the particle set changed
+    /// x_out, outside the box, or upstream of the buffer's back column. Returns true when the particle set changed
     /// in size or order (the caller resizes its scratch arrays).
     pub fn apply(&mut self, p: &mut Particles, dt: Real) -> bool {
         self.x_back += self.u_in * dt;
@@ -199,6 +199,12 @@ impl OpenBoundary {
                 self.counts.converted += 1;
             }
         }
+        // Upstream of the buffer's back column is outside the domain: a fluid
+        // particle that spilled back over the buffer and fell behind it is
+        // lost there, before a new column is inserted where it sits (one
+        // did, 0.05 l0 from an inserted particle, and the PPE gave
+        // -240 rho g Hd: case B at Hd/l0 = 20, t = 1.11 s).
+        let behind = self.x_back;
         let mut changed = false;
         let back_limit = self.x_in - self.columns as Real * self.l0;
         while self.x_back - self.l0 >= back_limit - 1e-9 * self.l0 {
@@ -212,7 +218,9 @@ impl OpenBoundary {
         }
         let (lo, hi) = self.bounds;
         let x_out = self.x_out;
-        let outside = |r: &Vec2| r[0] < lo[0] || r[1] < lo[1] || r[0] > hi[0] || r[1] > hi[1];
+        let outside = |r: &Vec2| {
+            r[0] < lo[0] || r[1] < lo[1] || r[0] > hi[0] || r[1] > hi[1] || r[0] < behind
+        };
         let (mut deleted, mut lost) = (0, 0);
         for (r, k) in p.pos.iter().zip(&p.kind) {
             if *k == Kind::Fluid {

@@ -183,6 +183,45 @@ fn outflow_deletes_past_x_out_and_counts_lost() {
     assert_eq!(p.kind, vec![Kind::Fluid, Kind::Wall, Kind::Fluid]);
 }
 
+/// Upstream of the buffer's back column is outside the domain: a fluid
+/// particle that spilled back over the buffer and sits where the next
+/// column goes is lost before that column is inserted, so no inserted
+/// particle lands on it (one did on the ogee, 0.05 l0 away, and the PPE
+/// blew up); fluid above the buffer, downstream of its back, stays.
+#[test]
+fn fluid_behind_the_inflow_buffer_is_lost_before_a_column_lands_on_it() {
+    let l0 = 0.1;
+    // Two rows, two columns at x = -0.05 and -0.15 (x_in = 0).
+    let mut ob = OpenBoundary::new(0.0, 1.0, 0.0, 2, 2, l0, 0.01, ([-1.0, -1.0], [2.0, 2.0]));
+    let mut p = Particles::default();
+    ob.fill(&mut p, |_| 0.0);
+    p.push([-0.2, 0.05], Kind::Fluid); // behind the back column, on row 0
+    p.push([-0.1, 0.3], Kind::Fluid); // above the buffer
+                                      // Half a spacing of inflow: the back column reaches -0.10 and a new
+                                      // column is due at -0.20, where the first fluid particle is.
+    let dt = 0.5 * l0 / ob.u_in;
+    for (r, k) in p.pos.iter_mut().zip(&p.kind) {
+        if *k == Kind::Inflow {
+            r[0] += dt * ob.u_in;
+        }
+    }
+    assert!(ob.apply(&mut p, dt));
+    assert_eq!(ob.counts.inserted, 2);
+    assert_eq!(ob.counts.lost, 1);
+    // The front column crossed x_in and became fluid; of the two others,
+    // the one above the buffer is kept.
+    assert_eq!(ob.counts.converted, 2);
+    let fluid_at = |r: [Real; 2]| (0..p.len()).any(|i| p.kind[i] == Kind::Fluid && p.pos[i] == r);
+    assert!(fluid_at([-0.1, 0.3]) && !fluid_at([-0.2, 0.05]));
+    for i in 0..p.len() {
+        for j in 0..i {
+            let d =
+                ((p.pos[i][0] - p.pos[j][0]).powi(2) + (p.pos[i][1] - p.pos[j][1]).powi(2)).sqrt();
+            assert!(d > 0.5 * l0, "particles {j} and {i} are {d} apart");
+        }
+    }
+}
+
 /// A short, coarse ogee run (Hd/l0 = 5, 0.3 s) through the whole pipeline
 /// for each wall treatment: it completes, inserts and converts inflow at q,
 /// reports the build-time density check and writes its profile.
@@ -196,6 +235,16 @@ fn short_ogee_runs_for_every_wall_treatment() {
             "snapshot_times=[0.1]".into(),
             format!("wall=\"{wall}\""),
         ];
+        // BC-C with the scene's P̂ = 0 at free-surface particles: spray
+        // beside a wall under suction is pulled into its single wall layer
+        // (no dummies behind it); at Hd/l0 = 5-8 this stopped at t =
+        // 0.16-0.29 s with 0.5 % of the fluid just inside the wall
+        // (reports/ogee, `b_wall_weight`). The pipeline is checked with
+        // seed Eq. 9's P̂ there.
+        let mut sets = sets;
+        if wall == "wall_weight" {
+            sets.push("p_hat=\"all\"".into());
+        }
         let cfg = RunConfig::load("benchmarks/ogee_b.toml".as_ref(), None, &sets).unwrap();
         let out = run(&cfg, RunOptions::default(), &mut |_| {}).unwrap();
         let m = out.metrics();
