@@ -10,15 +10,16 @@
 #   * case A at Hd/l0 = 20 with the defaults before F2 and P̂ = 0
 #     (`a_prev_hd20`: p_hat = "all", surface_count = 0) and with P̂ = 0
 #     alone (no F2);
-#   * at Hd/l0 = 10: each of P̂ = 0 and F2 alone, the other choices of P̂
-#     (`fluid`, `surface_zero`), the wet-wall rule F5 instead of F6, the
-#     defaults before F2 and P̂ = 0 (`*_prev`) and the clamp C1 (the seed
-#     variant as it was: density source S0r, rule F1) on both cases, keep
-#     (C0) with the density source S0r and F1,
-#     the centripetal dummy pressure D2, the defaults without the
-#     wall-surface collision; on case B the other wall treatments
-#     (wall_weight, staircase) and the old tolerance 1e-6.
-# Two runs at a time, one thread each; about 40 minutes on 2 cores.
+#   * at Hd/l0 = 10: the defaults before F2 and P̂ = 0 (`*_prev`) and the
+#     clamp C1 (the seed variant as it was: density source S0r, rule F1) on
+#     both cases; on case A each of P̂ = 0 and F2 alone, and P̂ over the
+#     fluid only (`p_hat = "fluid"`) with F2.
+# The other candidates of docs/method.md §2.5.1 (F5, keep with S0r, D2,
+# no wall collision, surface_zero, the other walls, tolerance 1e-6) were
+# measured under the earlier defaults (commit 6617055 of this report and
+# commit 93c5876 of reports/ogee_sheet, in git history) and not rerun here.
+# Two runs at a time, one thread each; about 30 minutes on an idle 2-core
+# machine.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo build --release --quiet
@@ -30,7 +31,6 @@ seed="--variant variants/seed.toml --threads 1"
 quiet="--set snapshot_times=[]"
 prev="--set p_hat=all --set surface_count=0"
 clamp="--set negative_pressure=clamp --set source=density --set source_relaxation=0.2 --set surface=density $prev"
-keep="--set negative_pressure=keep --set source=density --set source_relaxation=0.2 --set surface=density $prev"
 jobs=()
 # The resolution runs first: they are the longest (8-14 CPU-minutes each).
 # Case A at Hd/l0 = 20 keeps snapshots at 1.5 s and at the end.
@@ -46,14 +46,6 @@ done
 jobs+=("run benchmarks/ogee_a.toml $seed $quiet --set surface_count=0 --out $out/a_no_f2")
 jobs+=("run benchmarks/ogee_a.toml $seed $quiet --set p_hat=all --out $out/a_f2_p_hat_all")
 jobs+=("run benchmarks/ogee_a.toml $seed $quiet --set p_hat=fluid --out $out/a_p_hat_fluid")
-jobs+=("run benchmarks/ogee_a.toml $seed $quiet --set p_hat=surface_zero --out $out/a_p_hat_surface_zero")
-jobs+=("run benchmarks/ogee_a.toml $seed $quiet --set surface=wet_walls --out $out/a_f5")
-jobs+=("run benchmarks/ogee_a.toml $seed $quiet $keep --out $out/a_keep")
-jobs+=("run benchmarks/ogee_a.toml $seed $quiet --set dummy_pressure=centripetal --out $out/a_d2")
-jobs+=("run benchmarks/ogee_a.toml $seed $quiet --set collision.walls=false --out $out/a_no_wall_collision")
-jobs+=("run benchmarks/ogee_b.toml $seed $quiet --set wall=\"wall_weight\" --out $out/b_wall_weight")
-jobs+=("run benchmarks/ogee_b.toml $seed $quiet --set wall=\"staircase\" --out $out/b_staircase")
-jobs+=("run benchmarks/ogee_b.toml $seed $quiet --set tolerance=1e-6 --out $out/b_tol1e-6")
 printf '%s\n' "${jobs[@]}" | xargs -P 2 -I{} sh -c "$bin {} | tail -n 2"
 keys=negative_pressure,source,surface,surface_count,p_hat,wall,l0,particles,diverged,steady,t_final,head_over_hd,discharge_coefficient,mass_balance_error,crest_pressure_min,crest_pressure_min_x,separation_gap_max_l0,separation_gap_max_x,attached,sheet_density_min,sheet_density_min_x,steps,wall_seconds,cpu_seconds
 $bin table "$out"/* --keys "$keys" > reports/ogee/table.md
