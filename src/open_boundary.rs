@@ -189,8 +189,9 @@ impl OpenBoundary {
 
     /// After the buffer moved by dt U_in: converts Inflow particles past
     /// x_in to Fluid, inserts new columns at the back, deletes fluid past
-    /// x_out, outside the box, or upstream of the buffer's back column. Returns true when the particle set changed
-    /// in size or order (the caller resizes its scratch arrays).
+    /// x_out, outside the box, or upstream of the buffer's back column.
+    /// Returns true when the particle set changed in size or order (the
+    /// caller resizes its scratch arrays).
     pub fn apply(&mut self, p: &mut Particles, dt: Real) -> bool {
         self.x_back += self.u_in * dt;
         for (k, r) in p.kind.iter_mut().zip(&p.pos) {

@@ -5,7 +5,7 @@ use mpsbench::boundary::staircase;
 use mpsbench::config::RunConfig;
 use mpsbench::curve::{Curve, PhiGrid, Segment};
 use mpsbench::kernel::{Kernel, Radii, Wendland};
-use mpsbench::math::{Real, Vec2};
+use mpsbench::math::{norm, sub, Real, Vec2};
 use mpsbench::open_boundary::OpenBoundary;
 use mpsbench::particles::{Kind, Particles};
 use mpsbench::run::{run, RunOptions};
@@ -215,8 +215,7 @@ fn fluid_behind_the_inflow_buffer_is_lost_before_a_column_lands_on_it() {
     assert!(fluid_at([-0.1, 0.3]) && !fluid_at([-0.2, 0.05]));
     for i in 0..p.len() {
         for j in 0..i {
-            let d =
-                ((p.pos[i][0] - p.pos[j][0]).powi(2) + (p.pos[i][1] - p.pos[j][1]).powi(2)).sqrt();
+            let d = norm(sub(p.pos[i], p.pos[j]));
             assert!(d > 0.5 * l0, "particles {j} and {i} are {d} apart");
         }
     }

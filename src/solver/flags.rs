@@ -80,17 +80,20 @@ pub(crate) fn density_and_flags<K: Kernel>(
                 }
             }
             *n = wsum + wall.map_or(0.0, |wc| wc.density_term(i));
+            // F2 and F6: a fluid particle below beta n0 that stays Inner.
+            let kept_by_count = || !inflow_near && count as Real >= count_min;
+            let kept_by_gap = || {
+                wall_gap
+                    && *n >= GAP_MIN_DENSITY * prm.radii.n.n0
+                    && void_faces_wall(moment, toward_wall)
+            };
             *f = if k == Kind::Wall && !fluid_near {
                 Flag::Ignored
             } else if count < 2 {
                 Flag::Surface
             } else if *n < threshold
                 && (!centroid || norm(moment) > theta * wsum)
-                && !(k == Kind::Fluid && !inflow_near && count as Real >= count_min)
-                && !(wall_gap
-                    && k == Kind::Fluid
-                    && *n >= GAP_MIN_DENSITY * prm.radii.n.n0
-                    && void_faces_wall(moment, toward_wall))
+                && !(k == Kind::Fluid && (kept_by_count() || kept_by_gap()))
             {
                 // F3: NPCD = |sum r_ij w| / (l0 sum w) > theta_c.
                 Flag::Surface
@@ -205,8 +208,9 @@ mod tests {
     /// Rule F2 (`surface_count`): the density test alone flags a whole
     /// interior that is uniformly 3 % stretched (n* below beta n0 = 0.97 n0
     /// without any free surface); with the count test it stays Inner, since
-    /// every neighbour is there, except within re_n of an inflow buffer. On the flat free surface of the unstretched
-    /// block the count decides by row: the top row has 17 of N0 = 28
+    /// every neighbour is there, except within re_n of an inflow buffer. On
+    /// the flat free surface of the unstretched block the count decides by
+    /// row: the top row has 17 of N0 = 28
     /// lattice neighbours (0.61), the second 22 (0.79), so beta_N = 0.75
     /// keeps the second row Inner and 0.85 (PolyMPS) flags both, as F1 does.
     #[test]
