@@ -251,7 +251,8 @@ pub struct Collision {
     /// distance to each is 0.5 l0, the collision distance); a lone spray
     /// particle feels no pressure there (it and the dry wall are Surface,
     /// P = 0), so it went through the wall, as the ogee's first surge did
-    /// at the toe.
+    /// at the toe and the Buchner dam break's jet did at its impact. On by
+    /// default since 2026-12-21 (docs/method.md §2.3 gives the measurements).
     pub walls: bool,
 }
 
@@ -261,7 +262,7 @@ impl Default for Collision {
             enabled: true,
             distance: 0.5,
             restitution: 0.2,
-            walls: false,
+            walls: true,
         }
     }
 }

@@ -487,3 +487,44 @@ fn buchner_needs_his_geometry_and_probe() {
         "{e}"
     );
 }
+
+/// Issue 22 item 6, the genuine penetration. At H/l0 = 25 with Toyoda's
+/// gradient the jet tip of this perturbed Buchner column (one of six such
+/// ensemble members, three of the default at H/l0 = 50 among them) goes
+/// into the downstream wall at the impact. In the member analysed from its
+/// frames (the default, H/l0 = 50, seed 4) a free-surface particle (P = 0,
+/// and the dry wall is Surface too, so no pressure stops it) met the wall
+/// midway between two wall particles, 0.485 l0 from each, at the edge of
+/// the 0.5 l0 pair collision, at 4.3 m/s, and went more than a spacing in;
+/// the penetration rule of docs/method.md §6.5 stops the run. The collision
+/// against the wall surface (the default) stops it at the surface.
+#[test]
+fn the_jet_does_not_go_through_the_downstream_wall() {
+    let sets = [
+        "a_over_l0=50",
+        "gradient=\"toyoda\"",
+        "perturbation=0.02",
+        "seed=2",
+        "t_end=0.66",
+        "snapshot_times=[]",
+    ];
+    let load = |extra: &str| {
+        let mut s: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        s.push(extra.to_string());
+        RunConfig::load(Path::new(BUCHNER), None, &s).unwrap()
+    };
+    let opts = || RunOptions {
+        threads: Some(1),
+        frames: 0,
+        reference: None,
+        resume: None,
+    };
+    let without = run(&load("collision.walls=false"), opts(), &mut |_| {}).unwrap();
+    let d = without
+        .divergence
+        .expect("the pair collision alone lets it through");
+    assert!(d.reason.contains("inside the wall"), "{d:?}");
+    assert!(d.time > 0.6 && d.time < 0.65, "{d:?}");
+    let with = run(&load("collision.walls=true"), opts(), &mut |_| {}).unwrap();
+    assert!(with.divergence.is_none(), "{:?}", with.divergence);
+}

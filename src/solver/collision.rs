@@ -57,7 +57,9 @@ pub(crate) fn collide(
 /// at phi(r*) < 0 whose velocity points into the wall (u·n < 0, n the wall
 /// normal toward the fluid) gets du = -(1 + e_r)(u·n) n and r* += dt du,
 /// the impulse of a pair collision with a wall particle of infinite mass
-/// (fixed walls). Returns the number of impulses.
+/// (fixed walls). A particle beside or under the tank (it went over a wall,
+/// [`Domain::outside_walls`]) is lost, not in the wall, and is left alone.
+/// Returns the number of impulses.
 pub(crate) fn collide_walls<D: Domain>(
     p: &mut Particles,
     domain: &D,
@@ -66,7 +68,8 @@ pub(crate) fn collide_walls<D: Domain>(
 ) -> usize {
     let mut count = 0;
     for i in 0..p.len() {
-        if p.kind[i] != Kind::Fluid || domain.phi(p.pos[i]) >= 0.0 {
+        if p.kind[i] != Kind::Fluid || domain.phi(p.pos[i]) >= 0.0 || domain.outside_walls(p.pos[i])
+        {
             continue;
         }
         let n = domain.normal(p.pos[i]);
@@ -89,7 +92,8 @@ mod tests {
 
     /// A particle just through the floor of a tank and moving down gets its
     /// normal velocity reversed and scaled by e_r; one moving up, one above
-    /// the floor and a wall particle are left alone.
+    /// the floor, a wall particle and one that flew over the left wall and
+    /// fell beside the tank (lost, 0.5 outside it) are left alone.
     #[test]
     fn the_wall_surface_reflects_what_crosses_it() {
         let tank = BoxDomain {
@@ -103,6 +107,7 @@ mod tests {
             ([0.6, -0.01], [0.0, 1.0], Kind::Fluid),
             ([0.7, 0.05], [0.0, -2.0], Kind::Fluid),
             ([0.8, -0.01], [0.0, -2.0], Kind::Wall),
+            ([-0.5, 0.3], [-1.0, -2.0], Kind::Fluid),
         ] {
             p.push(r, k);
             let last = p.len() - 1;
@@ -121,5 +126,7 @@ mod tests {
         assert_eq!(p.vel[1], [0.0, 1.0]);
         assert_eq!(p.vel[2], [0.0, -2.0]);
         assert_eq!(p.vel[3], [0.0, -2.0]);
+        assert!(tank.phi(p.pos[4]) < 0.0 && tank.outside_walls(p.pos[4]));
+        assert_eq!(p.vel[4], [-1.0, -2.0]);
     }
 }
