@@ -44,6 +44,8 @@ pub enum KernelKind {
     Wendland,
     /// Monaghan's cubic B-spline, h = re/2.
     Bspline,
+    /// (1 - r/re)^3, the kernel of Shakibaeinia & Jin's WC-MPS (§5.1).
+    Poly3,
 }
 
 /// Pressure-gradient form (docs/method.md §1.3).
@@ -205,6 +207,20 @@ pub enum InflowPressure {
     Hydrostatic,
 }
 
+/// WC-MPS: the time integration of the explicit step (docs/method.md §5.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WcScheme {
+    /// Symplectic Euler on P^k (the §5 baseline) [PROJ].
+    SymplecticEuler,
+    /// The predictor-corrector of Shakibaeinia's codes (MPARS, Voxar-MPS
+    /// [SRC]): half the pressure gradient from the last step's pressure in
+    /// the predictor, half from the equation of state at the predicted
+    /// positions in the corrector, and the move from r^k with the
+    /// corrected velocity.
+    PredictorCorrector,
+}
+
 /// What happens to negative pressures after the solve (docs/method.md §2.5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -359,6 +375,9 @@ pub struct Variant {
     /// WC-MPS: the inflow buffer's pressure, "number_density" (the §5
     /// baseline) or "hydrostatic" (docs/method.md §5.2).
     pub inflow_pressure: InflowPressure,
+    /// WC-MPS: "symplectic_euler" (the §5 baseline) or
+    /// "predictor_corrector" (docs/method.md §5.3).
+    pub wc_scheme: WcScheme,
 }
 
 impl Default for Variant {
@@ -420,6 +439,7 @@ impl Default for Variant {
             artificial_viscosity: 0.0,
             density_diffusion: 0.0,
             inflow_pressure: InflowPressure::NumberDensity,
+            wc_scheme: WcScheme::SymplecticEuler,
         }
     }
 }
@@ -652,6 +672,22 @@ impl Variant {
                 enum_name(&self.inflow_pressure),
                 "allowed: \"number_density\" unless pressure = \"weakly_compressible\" (I-MPS solves the inflow's pressure in the PPE)",
             ));
+        }
+        if self.wc_scheme != WcScheme::SymplecticEuler {
+            if self.pressure != PressureKind::WeaklyCompressible {
+                return Err(bad(
+                    "wc_scheme",
+                    enum_name(&self.wc_scheme),
+                    "allowed: \"symplectic_euler\" unless pressure = \"weakly_compressible\" (the I-MPS step is the projection of §2)",
+                ));
+            }
+            if self.density_diffusion > 0.0 {
+                return Err(bad(
+                    "wc_scheme",
+                    enum_name(&self.wc_scheme),
+                    "allowed: \"symplectic_euler\" with density_diffusion > 0 (the evolved n is advanced once a step, from r^k, §5.2)",
+                ));
+            }
         }
         if self.density_diffusion > 0.0 && self.pressure != PressureKind::WeaklyCompressible {
             return Err(bad(

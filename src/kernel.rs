@@ -147,6 +147,42 @@ impl Kernel for CubicSpline {
     }
 }
 
+/// The kernel (1 - r/re)^3 of the weakly compressible MPS of Shakibaeinia &
+/// Jin (2010), as their group's codes label it (docs/method.md §1.1, §5.1;
+/// that the paper prints this form is UNVERIFIED); PolyMPS weight type 3.
+/// Finite at r = 0, like the Wendland kernel.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Poly3;
+
+impl Kernel for Poly3 {
+    const NAME: &'static str = "poly3";
+    #[inline(always)]
+    fn w(r: Real, re: Real) -> Real {
+        if r >= re {
+            return 0.0;
+        }
+        let a = 1.0 - r * (1.0 / re);
+        a * a * a
+    }
+    /// dw/dr = -3 (1 - q)^2 / re.
+    #[inline(always)]
+    fn dw(r: Real, re: Real) -> Real {
+        if r >= re {
+            return 0.0;
+        }
+        let a = 1.0 - r * (1.0 / re);
+        -3.0 * a * a / re
+    }
+    /// d²w/dr² = 6 (1 - q) / re^2.
+    #[inline(always)]
+    fn d2w(r: Real, re: Real) -> Real {
+        if r >= re {
+            return 0.0;
+        }
+        6.0 * (1.0 - r * (1.0 / re)) / (re * re)
+    }
+}
+
 /// Reference values of one radius on the ideal square lattice (docs/method.md §1.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RefValues {

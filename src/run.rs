@@ -10,7 +10,7 @@ use std::time::Instant;
 use crate::boundary::Domain;
 use crate::config::{enum_name, GradientKind, KernelKind, PressureKind, RunConfig, Variant};
 use crate::diagnostics::Divergence;
-use crate::kernel::{CubicSpline, Kernel, Standard, Wendland};
+use crate::kernel::{CubicSpline, Kernel, Poly3, Standard, Wendland};
 use crate::operators::{Cmps, GradientForm, MinPressure, Toyoda};
 use crate::particles::Kind;
 use crate::scenes::{dam_break, ogee, tank, SceneConfig};
@@ -241,6 +241,9 @@ pub fn with_types<M: Monomorphic>(kernel: KernelKind, gradient: GradientKind, m:
         (KernelKind::Standard, GradientKind::Cmps) => m.call::<Standard, Cmps>(),
         (KernelKind::Wendland, GradientKind::Cmps) => m.call::<Wendland, Cmps>(),
         (KernelKind::Bspline, GradientKind::Cmps) => m.call::<CubicSpline, Cmps>(),
+        (KernelKind::Poly3, GradientKind::MinPressure) => m.call::<Poly3, MinPressure>(),
+        (KernelKind::Poly3, GradientKind::Toyoda) => m.call::<Poly3, Toyoda>(),
+        (KernelKind::Poly3, GradientKind::Cmps) => m.call::<Poly3, Cmps>(),
     }
 }
 

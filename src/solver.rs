@@ -13,7 +13,7 @@ use std::marker::PhantomData;
 use crate::boundary::Domain;
 use crate::config::{
     Collision, DummyPressure, InflowPressure, LaplacianKind, NegativePressure, PHat, PressureKind,
-    SolverKind, SourceKind, SurfaceRule, Variant,
+    SolverKind, SourceKind, SurfaceRule, Variant, WcScheme,
 };
 use crate::diagnostics::{Checks, Divergence, Guard, Limits, Proximity};
 use crate::kernel::{Kernel, Radii};
@@ -98,6 +98,8 @@ pub struct Params {
     pub density_diffusion: Real,
     /// WC-MPS: the inflow buffer's pressure (§5.2).
     pub inflow_pressure: InflowPressure,
+    /// WC-MPS: the time integration (§5.3).
+    pub wc_scheme: WcScheme,
 }
 
 impl Params {
@@ -155,6 +157,7 @@ impl Params {
             artificial_nu: v.artificial_viscosity * c0 * l0 / 8.0,
             density_diffusion: v.density_diffusion,
             inflow_pressure: v.inflow_pressure,
+            wc_scheme: v.wc_scheme,
         }
     }
 }
@@ -207,6 +210,9 @@ pub struct Solver<K: Kernel, G: GradientForm, D: Domain> {
     rate_old: Vec<Real>,
     /// CMPS scratch: Q = P - P̂ (`operators::shift_by_min`).
     shifted: Vec<Real>,
+    /// WC-MPS predictor-corrector scratch: r^k while the corrector works at
+    /// the predicted positions.
+    pos_old: Vec<Vec2>,
     asm: Assembly,
     linear: LinearSolver,
     x: Vec<Real>,
@@ -257,6 +263,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             div: Vec::new(),
             rate_old: Vec::new(),
             shifted: Vec::new(),
+            pos_old: Vec::new(),
             asm: Assembly::new(rows),
             linear,
             x: Vec::new(),
@@ -404,14 +411,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             });
         self.times.lap(Phase::Predictor, &mut lap);
         // 3. Collision on (r*, u*).
-        let mut collisions = if prm.collision.enabled {
-            collide(p, &self.nbr, &prm.collision, prm.l0, dt)
-        } else {
-            0
-        };
-        if prm.collision.walls {
-            collisions += collide_walls(p, &self.domain, &prm.collision, dt);
-        }
+        let collisions = self.collide_all(dt);
         self.times.lap(Phase::Collision, &mut lap);
         // 4.-6. Neighbours, number density n* and free-surface flags at r*.
         self.density_and_flags(g, &mut lap);
@@ -585,6 +585,21 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 r[1] += d[1];
             });
         self.nbr_current = false;
+    }
+
+    /// The collision model of §2.3 on the present state and pairs, then the
+    /// wall-surface collision when it is on; the number of impulses.
+    fn collide_all(&mut self, dt: Real) -> usize {
+        let (prm, p) = (&self.params, &mut self.particles);
+        let mut count = if prm.collision.enabled {
+            collide(p, &self.nbr, &prm.collision, prm.l0, dt)
+        } else {
+            0
+        };
+        if prm.collision.walls {
+            count += collide_walls(p, &self.domain, &prm.collision, dt);
+        }
+        count
     }
 
     /// <grad P> of the current pressures at the current positions into

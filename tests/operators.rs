@@ -2,7 +2,7 @@
 //! particle (docs/method.md §1.4 unit tests (i)-(iii)). These fail if a kernel,
 //! n0 or lambda is wrong.
 
-use mpsbench::kernel::{CubicSpline, Kernel, RefValues, Standard, Wendland};
+use mpsbench::kernel::{CubicSpline, Kernel, Poly3, RefValues, Standard, Wendland};
 use mpsbench::math::Vec2;
 use mpsbench::neighbors::NeighborList;
 use mpsbench::operators::{self, DummyGradient, Geometry, MinPressure, PHatRule, Toyoda};
@@ -143,12 +143,21 @@ fn spline_kernel_operators_are_exact() {
 }
 
 #[test]
+fn poly3_kernel_operators_are_exact() {
+    check_kernel::<Poly3>();
+}
+
+#[test]
 fn kernels_vanish_at_the_support_radius() {
     for re in [2.1, 3.1] {
         assert_eq!(Standard::w(re, re), 0.0);
         assert_eq!(Wendland::w(re, re), 0.0);
         assert_eq!(CubicSpline::w(re, re), 0.0);
+        assert_eq!(Poly3::w(re, re), 0.0);
         assert!(Wendland::w(0.999 * re, re) > 0.0 && CubicSpline::w(0.999 * re, re) > 0.0);
+        assert!(Poly3::w(0.999 * re, re) > 0.0);
+        // (1 - r/re)^3 at r = re/2 is 1/8.
+        assert!((Poly3::w(0.5 * re, re) - 0.125).abs() < 1e-15);
     }
 }
 

@@ -5,7 +5,7 @@
 //! CMPS gradient.
 
 use mpsbench::config::Variant;
-use mpsbench::kernel::{CubicSpline, Kernel, RefValues, Standard, Wendland};
+use mpsbench::kernel::{CubicSpline, Kernel, Poly3, RefValues, Standard, Wendland};
 use mpsbench::math::Vec2;
 use mpsbench::operators::{self, Cmps, Geometry, MinPressure, Toyoda};
 use mpsbench::particles::Kind;
@@ -59,6 +59,7 @@ fn kernel_derivatives_match_finite_differences() {
     check_derivatives::<Standard>();
     check_derivatives::<Wendland>();
     check_derivatives::<CubicSpline>();
+    check_derivatives::<Poly3>();
 }
 
 /// HS: at rest, and for any rigid translation, Dn/Dt = 0 on the lattice;

@@ -42,7 +42,7 @@ proptest! {
     #[test]
     fn random_valid_configs_run_without_panic(
         dam in any::<bool>(),
-        kernel in prop::sample::select(vec!["standard", "wendland", "bspline"]),
+        kernel in prop::sample::select(vec!["standard", "wendland", "bspline", "poly3"]),
         gradient in prop::sample::select(vec!["min_pressure", "toyoda"]),
         solver in prop::sample::select(vec!["iccg", "jacobi_cg", "direct"]),
         beta in 0.8f64..0.99,

@@ -270,3 +270,54 @@ fn with_hydrostatic_inflow_wcmps_keeps_suction_on_the_ogee() {
     let out = run(&cfg, opts, &mut |_| {}).unwrap();
     assert!(out.divergence.is_none(), "{:?}", out.divergence);
 }
+
+/// variants/wcmps_sj.toml (docs/method.md §5.3: the kernel (1 - r/re)^3,
+/// re = 4 l0, G1, beta = 0.93, the predictor-corrector of Shakibaeinia's
+/// codes, collision below 0.85 l0; no density diffusion or artificial
+/// viscosity) keeps the still tank at rest at H/l0 = 10 for 2 s, where the
+/// §5 baseline diverges (above). Measured: max speed 0.085 m/s, bottom
+/// probe 0.875 rho g H. Bounds as above: a fluid at rest with acoustic
+/// noise stays under 0.1 sqrt(g H), and the bottom pressure is within
+/// 0.15 rho g H of hydrostatic (the pressure-free surface layer of §5, one
+/// or two rows, is 0.1-0.2 H deep at this resolution).
+#[test]
+fn shakibaeinia_jin_variant_keeps_the_tank_at_rest() {
+    let cfg = RunConfig::load(
+        Path::new("benchmarks/tank.toml"),
+        Some(Path::new("variants/wcmps_sj.toml")),
+        &["h_over_l0=10".to_string(), "t_end=2.0".to_string()],
+    )
+    .unwrap();
+    assert_eq!(cfg.variant.name, "wcmps_sj");
+    let opts = RunOptions {
+        threads: Some(2),
+        ..RunOptions::default()
+    };
+    let out = run(&cfg, opts, &mut |_| {}).unwrap();
+    assert_at_rest(&out);
+}
+
+/// The predictor-corrector is a WC-MPS step, and advances the summed n
+/// only: it is refused with I-MPS and with density diffusion, the key
+/// named.
+#[test]
+fn predictor_corrector_needs_wcmps_without_density_diffusion() {
+    let load = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        RunConfig::load(Path::new("benchmarks/tank.toml"), None, &sets)
+    };
+    let e = load(&["wc_scheme=\"predictor_corrector\""]).unwrap_err();
+    assert!(e.to_string().contains("wc_scheme"), "{e}");
+    let e = load(&[
+        "pressure=\"weakly_compressible\"",
+        "wc_scheme=\"predictor_corrector\"",
+        "density_diffusion=0.1",
+    ])
+    .unwrap_err();
+    assert!(e.to_string().contains("density_diffusion"), "{e}");
+    load(&[
+        "pressure=\"weakly_compressible\"",
+        "wc_scheme=\"predictor_corrector\"",
+    ])
+    .unwrap();
+}

@@ -27,9 +27,9 @@
 //! (`tait_density`), with wall pressures extrapolated from the fluid
 //! (`wall_pressure`).
 
-use super::{collide, collide_walls, Params, Solver, RHO};
+use super::{Params, Solver, RHO};
 use crate::boundary::Domain;
-use crate::config::{InflowPressure, NegativePressure, Variant};
+use crate::config::{InflowPressure, NegativePressure, Variant, WcScheme};
 use crate::diagnostics::Divergence;
 use crate::kernel::Kernel;
 use crate::math::{dot, norm, norm2, sub, Real, Vec2, G};
@@ -185,25 +185,185 @@ impl Params {
 impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// One explicit WC-MPS step (module doc); `Some` when it made the run
     /// diverge. Buffers are the I-MPS step's, so nothing allocates.
+    ///
+    /// With `wc_scheme = "predictor_corrector"` (docs/method.md §5.3) the
+    /// step is that of Shakibaeinia's codes: at r^k, u* = u^k + dt (g +
+    /// nu lap u^k) - (dt / 2 rho) <grad P^{k-1}> (the pressure of the last
+    /// step's corrector) and r* = r^k + dt u*; at r*, n*, the flags and
+    /// P* from the equation of state, u^{k+1} = u* - (dt / 2 rho)
+    /// <grad P*>; then r^{k+1} = r^k + dt u^{k+1}.
     pub(super) fn step_explicit(&mut self) -> Option<Divergence> {
         let mut lap = self.times.lap_start();
         // 0. Open boundaries (§4) and the renumbering, as in the I-MPS step.
         self.begin_step(&mut lap);
         let dt = self.dt;
         let g = self.gravity(self.t + dt);
-        // 1.-2. Neighbours, n^k (plus the BC-C wall weight Z_n) and the
-        // free-surface flags at r^k, as in the I-MPS step.
+        let pc = self.params.wc_scheme == WcScheme::PredictorCorrector;
+        if pc {
+            // The predictor at r^k: neighbours there (the list of r* of the
+            // last step does not hold the corrector's and the collision's
+            // moves), gravity and viscosity, half the last pressure's
+            // gradient; keep r^k and move to r*.
+            let kind = &self.particles.kind;
+            let radius = self.params.radii.re_max() + self.params.skin();
+            self.nbr
+                .search(&mut self.cells, &self.particles.pos, radius, |i| {
+                    kind[i].has_pressure()
+                });
+            self.times.lap(Phase::Neighbors, &mut lap);
+            self.viscous_and_gravity(g, dt);
+            self.gradient_into_acc(g);
+            let p = &mut self.particles;
+            self.pos_old.clear();
+            self.pos_old.extend_from_slice(&p.pos);
+            p.vel
+                .par_iter_mut()
+                .zip(p.pos.par_iter_mut())
+                .zip(p.kind.par_iter().zip(self.acc.par_iter()))
+                .for_each(|((u, r), (k, gp))| {
+                    if *k == Kind::Fluid {
+                        u[0] -= 0.5 * dt / RHO * gp[0];
+                        u[1] -= 0.5 * dt / RHO * gp[1];
+                    }
+                    if matches!(*k, Kind::Fluid | Kind::Inflow) {
+                        r[0] += dt * u[0];
+                        r[1] += dt * u[1];
+                    }
+                });
+            self.times.lap(Phase::Predictor, &mut lap);
+        }
+        // 1.-2. Neighbours, n (plus the BC-C wall weight Z_n) and the
+        // free-surface flags, as in the I-MPS step: at r^k, or at r* for
+        // the predictor-corrector.
         self.density_and_flags(g, &mut lap);
+        // 3. P from the equation of state.
+        let (inner, clamped) = self.equation_of_state(g);
+        // (The equation of state is timed with the density and flags.)
+        self.times.lap(Phase::DensityFlags, &mut lap);
+        if !pc {
+            // 4. u += dt (g + nu lap u^k).
+            self.viscous_and_gravity(g, dt);
+            self.times.lap(Phase::Predictor, &mut lap);
+        }
+        // 5. u += -(share dt/rho) <grad P> (D1 dummies, BC-C wall term),
+        // share 1, or 1/2 in the corrector; with density diffusion
+        // n_cont += dt dn/dt (§5.2, at r^k with u^{k+1}); then r += dt
+        // u^{k+1} (from r^k for the predictor-corrector); inflow particles
+        // move with their prescribed U_in. (The gradient pass's proximity
+        // results are of this pass's positions; WC-MPS measures again after
+        // the move, see `Solver::measure`.)
+        self.gradient_into_acc(g);
+        let share = if pc { 0.5 } else { 1.0 };
+        let (prm, p) = (&self.params, &mut self.particles);
+        p.vel
+            .par_iter_mut()
+            .zip(p.kind.par_iter().zip(self.acc.par_iter()))
+            .for_each(|(u, (k, gp))| {
+                if *k == Kind::Fluid {
+                    u[0] -= share * dt / RHO * gp[0];
+                    u[1] -= share * dt / RHO * gp[1];
+                }
+            });
+        if prm.density_diffusion > 0.0 {
+            let geo = Geometry {
+                pos: &p.pos,
+                kind: &p.kind,
+                nbr: &self.nbr,
+            };
+            self.div.resize(p.len(), 0.0);
+            continuity_rate::<K>(geo, prm, &p.vel, &p.n_cont, g, &mut self.div);
+            p.n_cont
+                .par_iter_mut()
+                .zip(p.kind.par_iter().zip(self.div.par_iter()))
+                .filter(|(_, (k, _))| **k == Kind::Fluid)
+                .for_each(|(n, (_, rate))| *n += dt * rate);
+        }
+        if pc {
+            p.pos
+                .par_iter_mut()
+                .zip(self.pos_old.par_iter())
+                .zip(p.vel.par_iter().zip(p.kind.par_iter()))
+                .for_each(|((r, r0), (u, k))| {
+                    if matches!(*k, Kind::Fluid | Kind::Inflow) {
+                        r[0] = r0[0] + dt * u[0];
+                        r[1] = r0[1] + dt * u[1];
+                    }
+                });
+        } else {
+            p.pos
+                .par_iter_mut()
+                .zip(p.vel.par_iter().zip(p.kind.par_iter()))
+                .for_each(|(r, (u, k))| {
+                    if matches!(*k, Kind::Fluid | Kind::Inflow) {
+                        r[0] += dt * u[0];
+                        r[1] += dt * u[1];
+                    }
+                });
+        }
+        self.times.lap(Phase::Correction, &mut lap);
+        // 6. Collision stays on (§5), on the new state with the last pairs.
+        let collisions = self.collide_all(dt);
+        self.times.lap(Phase::Collision, &mut lap);
+        self.end_open_boundaries();
+        self.times.lap(Phase::Boundaries, &mut lap);
+        // 7. Diagnostics (§6.5): no PPE, so it always "converges".
+        let solve = SolveStats {
+            converged: true,
+            ..SolveStats::default()
+        };
+        let verdict = self.finish_step(dt, solve, inner, clamped, collisions);
+        self.times.lap(Phase::Diagnostics, &mut lap);
+        verdict
+    }
+
+    /// u += dt (g + nu lap u) on fluid particles, at the present positions
+    /// and neighbours. nu + nu_art: the artificial viscosity (0 in the §5
+    /// baseline) damps the acoustic modes through the same Laplacian as the
+    /// physical one. The Laplacian goes through `acc`, which the pressure
+    /// gradient then reuses (it does not read u).
+    fn viscous_and_gravity(&mut self, g: Vec2, dt: Real) {
+        let (prm, p) = (&self.params, &mut self.particles);
+        let kind = &p.kind;
+        let nu = prm.viscosity + prm.artificial_nu;
+        let viscous = nu > 0.0;
+        if viscous {
+            let geo = Geometry {
+                pos: &p.pos,
+                kind,
+                nbr: &self.nbr,
+            };
+            operators::laplacian_vec::<K>(
+                geo,
+                &prm.radii.lap,
+                &p.vel,
+                |i| kind[i] == Kind::Fluid,
+                &mut self.acc,
+            );
+        }
+        p.vel
+            .par_iter_mut()
+            .zip(p.kind.par_iter().zip(self.acc.par_iter()))
+            .for_each(|(u, (k, lap))| {
+                if *k == Kind::Fluid {
+                    let (ax, ay) = if viscous {
+                        (g[0] + nu * lap[0], g[1] + nu * lap[1])
+                    } else {
+                        (g[0], g[1])
+                    };
+                    u[0] += dt * ax;
+                    u[1] += dt * ay;
+                }
+            });
+    }
+
+    /// The pressure of every Inner F/W/I particle from the equation of
+    /// state (module doc), Surface P = 0; returns the counts of Inner
+    /// pressure particles and of clamped ones (n < n0 under the clamp).
+    fn equation_of_state(&mut self, g: Vec2) -> (usize, usize) {
         let prm = &self.params;
         let p = &mut self.particles;
         let kind = &p.kind;
-        let geo = Geometry {
-            pos: &p.pos,
-            kind: &p.kind,
-            nbr: &self.nbr,
-        };
-        // 3. P^k from the equation of state on Inner F/W/I particles, on the
-        // summed n, or for fluid particles on the n advanced by the
+        // On Inner F/W/I particles, on the summed n, or for fluid particles on the n advanced by the
         // continuity equation (§5.2; started from the pressure the particle
         // has, `tait_density`).
         let (n0, c0, gamma) = (prm.radii.n.n0, prm.sound_speed, prm.tait_gamma);
@@ -293,98 +453,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                 }
             }
         }
-        // (The equation of state is timed with the density and flags.)
-        self.times.lap(Phase::DensityFlags, &mut lap);
-        // 4. u += dt (g + nu lap u^k): the viscous part first, so that the
-        // pressure gradient can reuse the same buffer (it does not read u).
-        // nu + nu_art: the artificial viscosity (0 in the §5 baseline) damps
-        // the acoustic modes through the same Laplacian as the physical one.
-        let nu = prm.viscosity + prm.artificial_nu;
-        let viscous = nu > 0.0;
-        if viscous {
-            operators::laplacian_vec::<K>(
-                geo,
-                &prm.radii.lap,
-                &p.vel,
-                |i| kind[i] == Kind::Fluid,
-                &mut self.acc,
-            );
-        }
-        p.vel
-            .par_iter_mut()
-            .zip(p.kind.par_iter().zip(self.acc.par_iter()))
-            .for_each(|(u, (k, lap))| {
-                if *k == Kind::Fluid {
-                    let (ax, ay) = if viscous {
-                        (g[0] + nu * lap[0], g[1] + nu * lap[1])
-                    } else {
-                        (g[0], g[1])
-                    };
-                    u[0] += dt * ax;
-                    u[1] += dt * ay;
-                }
-            });
-        self.times.lap(Phase::Predictor, &mut lap);
-        // 5. u += -(dt/rho) <grad P^k> (D1 dummies, BC-C wall term); with
-        // density diffusion n_cont += dt dn/dt (§5.2, at r^k with u^{k+1});
-        // then r += dt u^{k+1}; inflow particles move with their prescribed
-        // U_in. (The gradient pass's proximity results are of r^k; WC-MPS
-        // measures again after the move, see `Solver::measure`.)
-        self.gradient_into_acc(g);
-        let (prm, p) = (&self.params, &mut self.particles);
-        p.vel
-            .par_iter_mut()
-            .zip(p.kind.par_iter().zip(self.acc.par_iter()))
-            .for_each(|(u, (k, gp))| {
-                if *k == Kind::Fluid {
-                    u[0] -= dt / RHO * gp[0];
-                    u[1] -= dt / RHO * gp[1];
-                }
-            });
-        if prm.density_diffusion > 0.0 {
-            let geo = Geometry {
-                pos: &p.pos,
-                kind: &p.kind,
-                nbr: &self.nbr,
-            };
-            self.div.resize(p.len(), 0.0);
-            continuity_rate::<K>(geo, prm, &p.vel, &p.n_cont, g, &mut self.div);
-            p.n_cont
-                .par_iter_mut()
-                .zip(p.kind.par_iter().zip(self.div.par_iter()))
-                .filter(|(_, (k, _))| **k == Kind::Fluid)
-                .for_each(|(n, (_, rate))| *n += dt * rate);
-        }
-        p.pos
-            .par_iter_mut()
-            .zip(p.vel.par_iter().zip(p.kind.par_iter()))
-            .for_each(|(r, (u, k))| {
-                if matches!(*k, Kind::Fluid | Kind::Inflow) {
-                    r[0] += dt * u[0];
-                    r[1] += dt * u[1];
-                }
-            });
-        self.times.lap(Phase::Correction, &mut lap);
-        // 6. Collision stays on (§5), on the new state with the r^k pairs.
-        let mut collisions = if prm.collision.enabled {
-            collide(p, &self.nbr, &prm.collision, prm.l0, dt)
-        } else {
-            0
-        };
-        if prm.collision.walls {
-            collisions += collide_walls(p, &self.domain, &prm.collision, dt);
-        }
-        self.times.lap(Phase::Collision, &mut lap);
-        self.end_open_boundaries();
-        self.times.lap(Phase::Boundaries, &mut lap);
-        // 7. Diagnostics (§6.5): no PPE, so it always "converges".
-        let solve = SolveStats {
-            converged: true,
-            ..SolveStats::default()
-        };
-        let verdict = self.finish_step(dt, solve, inner, clamped, collisions);
-        self.times.lap(Phase::Diagnostics, &mut lap);
-        verdict
+        (inner, clamped)
     }
 }
 
