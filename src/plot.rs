@@ -143,7 +143,7 @@ pub fn lines_over_points(
         true,
         |chart| {
             for (k, (label, pts)) in lines.iter().enumerate() {
-                let colour = PALETTE[k % 4];
+                let colour = PALETTE[k % PALETTE.len()];
                 if let Ok(s) =
                     chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
                 {
