@@ -291,12 +291,14 @@ pub fn section(
             "\n### Ogee, q = {q} m2/s, l0 = {mm} mm ({} runs)\n\n",
             rs.len()
         ));
-        let lines: Vec<(String, Vec<(f64, f64)>)> = rs
-            .iter()
-            .map(|r| (label(r), profile(dir, r)))
-            .filter(|l| !l.1.is_empty())
-            .collect();
-        let mut lines = lines;
+        // Each run's series from one of its files, labelled, empty ones left out.
+        let of = |file: &str| -> Vec<(String, Vec<(f64, f64)>)> {
+            rs.iter()
+                .map(|r| (label(r), series(dir, r, file)))
+                .filter(|l| !l.1.is_empty())
+                .collect()
+        };
+        let mut lines = of("free_surface.csv");
         if let Some(y) = reference(&rs, None) {
             let sheet = ideal_sheet(dir, y);
             if let (false, Some(h)) = (sheet.is_empty(), num(y, "head_over_hd")) {
@@ -309,12 +311,6 @@ pub fn section(
             mm.replace('.', "_")
         );
         let wall = rs.first().map(|r| outline(dir, r)).unwrap_or_default();
-        let of = |file: &str| -> Vec<(String, Vec<(f64, f64)>)> {
-            rs.iter()
-                .map(|r| (label(r), series(dir, r, file)))
-                .filter(|l| !l.1.is_empty())
-                .collect()
-        };
         let figures = [
             (
                 "profiles",
