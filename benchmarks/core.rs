@@ -46,7 +46,7 @@ fn neighbour_search(c: &mut Criterion) {
             h_over_l0: h,
             ..TankConfig::default()
         };
-        let p = build(&cfg, 3);
+        let p = build(&cfg, 3, true);
         let re = 3.1 * cfg.l0();
         let (mut cells, mut nbr) = (CellList::default(), NeighborList::default());
         g.bench_with_input(BenchmarkId::from_parameter(p.len()), &p, |b, p| {

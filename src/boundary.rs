@@ -1,5 +1,7 @@
-//! Boundaries. For now the staircase lattice walls of docs/method.md §3.2
-//! (BC-A); the curve-conforming treatments of §3.5 come with the ogee scene.
+//! Boundaries: the domain trait (signed distance, bounds, the wall faces
+//! the wall-weight treatment reads), the staircase lattice walls of
+//! docs/method.md §3.2 (BC-A) and the open-top box of the tank and the dam
+//! break. The curve-conforming walls of §3.5 are in `walls`.
 
 use crate::math::{Real, Vec2, G, RHO};
 use crate::particles::{Kind, Particles};
@@ -25,6 +27,31 @@ pub trait Domain: Sync + Send {
         false
     }
 
+    /// The wall faces BC-C (`wall = "wall_weight"`, docs/method.md §3.5)
+    /// sees from `p`, nearest first, those whose wall layer is closer than
+    /// `reach`. `on_layer`: `p` is a particle of the wall layer. The default
+    /// is one face, the nearest wall point's (delta = phi + l0/2, or 0 on
+    /// the layer, and [`Domain::normal`]): a curve's wall. A domain of flat
+    /// faces meeting at right angles (the box) overrides it.
+    fn wall_faces(&self, p: Vec2, on_layer: bool, l0: Real, reach: Real) -> WallFaces {
+        let delta = if on_layer {
+            0.0
+        } else {
+            self.phi(p) + 0.5 * l0
+        };
+        if delta >= reach {
+            return WallFaces::default();
+        }
+        WallFaces {
+            count: 1,
+            face: [
+                (delta.max(0.0), self.normal(p)),
+                (Real::INFINITY, [0.0, 0.0]),
+            ],
+            corner: false,
+        }
+    }
+
     /// Unit wall normal toward the fluid: the normalised gradient of phi by
     /// central differences (step 1e-6 of the box size).
     fn normal(&self, p: Vec2) -> Vec2 {
@@ -37,6 +64,29 @@ pub trait Domain: Sync + Send {
             [gx / n, gy / n]
         } else {
             [0.0, 1.0]
+        }
+    }
+}
+
+/// The wall faces a particle sees under BC-C ([`Domain::wall_faces`]): up
+/// to two, each its distance delta (>= 0) from the face's wall layer and the
+/// unit normal toward the fluid, the nearer first.
+#[derive(Clone, Copy, Debug)]
+pub struct WallFaces {
+    pub count: usize,
+    pub face: [(Real, Vec2); 2],
+    /// The two faces meet at a right-angle corner of the solid, and each
+    /// face's virtual wall holds the lattice quadrant behind that corner:
+    /// the number density counts it twice and takes it off once [PROJ].
+    pub corner: bool,
+}
+
+impl Default for WallFaces {
+    fn default() -> Self {
+        WallFaces {
+            count: 0,
+            face: [(Real::INFINITY, [0.0, 0.0]); 2],
+            corner: false,
         }
     }
 }
@@ -136,6 +186,49 @@ impl Domain for BoxDomain {
     fn outside_walls(&self, p: Vec2) -> bool {
         p[1] <= self.top && self.tall_walls_phi(p) < -self.thickness
     }
+
+    /// BC-C on the box [PROJ]: the floor (its wall layer at y = -l0/2) and
+    /// the nearer side wall (at x = -l0/2 or width + l0/2, below `top`),
+    /// each a flat face with its own table, and the corner between them.
+    /// One face (the nearest wall point's, as on a curve) would leave the
+    /// fluid in a corner without the other wall's solid: n/n0 = 0.923 one
+    /// spacing from both walls (Standard kernel, re = 3.1 l0; measured in
+    /// `wall_contact`'s tests), below beta, a free surface in the corner. Both faces' virtual walls hold the solid quadrant behind the
+    /// corner. The tables' Laplacian term w (g·n̂)((r_k - r)·n̂) and the
+    /// gradient's Z_G1 term w ((r_k - r)·n̂) n̂ / r² are projections on
+    /// n̂, and n̂_floor n̂_floorᵀ + n̂_side n̂_sideᵀ is the identity: summed
+    /// over the two faces they give the quadrant's own terms once. The
+    /// number density counts it twice (`WallFaces::corner`). Z_G2's
+    /// (g·n̂)((r_k - r)·n̂)² keeps no cross terms, on one face as on two.
+    /// A particle is never within reach of both side walls of the scenes'
+    /// tanks (wider than 2 re_max); were it, the farther one is left out.
+    fn wall_faces(&self, p: Vec2, _on_layer: bool, l0: Real, reach: Real) -> WallFaces {
+        let (x, y) = (p[0], p[1]);
+        let floor = ((y + 0.5 * l0).max(0.0), [0.0, 1.0]);
+        let side = if x < 0.5 * self.width {
+            ((x + 0.5 * l0).max(0.0), [1.0, 0.0])
+        } else {
+            ((self.width - x + 0.5 * l0).max(0.0), [-1.0, 0.0])
+        };
+        let floor_in = floor.0 < reach;
+        let side_in = side.0 < reach && y <= self.top;
+        let mut out = WallFaces::default();
+        match (floor_in, side_in) {
+            (true, true) => {
+                out.count = 2;
+                out.face = if side.0 < floor.0 {
+                    [side, floor]
+                } else {
+                    [floor, side]
+                };
+                out.corner = true;
+            }
+            (true, false) => (out.count, out.face[0]) = (1, floor),
+            (false, true) => (out.count, out.face[0]) = (1, side),
+            (false, false) => {}
+        }
+        out
+    }
 }
 
 impl BoxDomain {
@@ -157,7 +250,10 @@ impl BoxDomain {
     /// fluid on the lattice ((i + 1/2) l0, (j + 1/2) l0), displaced by a
     /// seeded random `perturbation` (in l0), then the staircase walls, and
     /// the hydrostatic pressure rho g (h - y) on the column and the walls
-    /// beside and below it (the first PPE's warm start).
+    /// beside and below it (the first PPE's warm start). Without `dummies`
+    /// (BC-C) only the wall row of the staircase is kept, the row and
+    /// column next to the fluid and their corner; the tables stand in for
+    /// the rest.
     pub fn water_column(
         &self,
         (width, height): (Real, Real),
@@ -165,6 +261,7 @@ impl BoxDomain {
         nd: usize,
         perturbation: Real,
         seed: u64,
+        dummies: bool,
     ) -> Particles {
         let (nx, ny) = (
             (width / l0).round() as usize,
@@ -181,6 +278,9 @@ impl BoxDomain {
         }
         p.perturb_fluid(perturbation * l0, seed);
         self.add_walls(l0, nd, &mut p);
+        if !dummies {
+            p.retain(|_, k| k != Kind::Dummy);
+        }
         let h = ny as Real * l0;
         for (r, pr) in p.pos.iter().zip(p.pressure.iter_mut()) {
             if r[0] < width + l0 && r[1] < h {

@@ -78,11 +78,15 @@ pub enum LaplacianKind {
 pub enum WallKind {
     /// BC-A: lattice wall and dummy particles (staircase on slopes).
     Staircase,
-    /// BC-B: curve-conforming wall and dummy layers (on the flat walls of the
-    /// tank and the dam break identical to the staircase).
+    /// BC-B: curve-conforming wall and dummy layers. On the flat,
+    /// lattice-aligned walls of the tank and the dam break the conforming
+    /// layers are the staircase's rows, so there `curved` is `staircase` by
+    /// construction (the box builds one set of walls for both; a test holds
+    /// the two runs bitwise equal).
     Curved,
-    /// BC-C: one curve-conforming layer plus wall-weight tables (scenes whose
-    /// walls are curves: the ogee).
+    /// BC-C: one wall layer plus wall-weight tables for the missing dummies:
+    /// one curve-conforming layer on the ogee, the staircase's wall row on
+    /// the box of the tank and the dam break (with its corner, §3.5).
     WallWeight,
 }
 
@@ -920,17 +924,6 @@ impl RunConfig {
             scene_origin.push_str(" with --set overrides");
         }
         cfg.scene.validate(&scene_origin)?;
-        if cfg.variant.wall == WallKind::WallWeight && !cfg.scene.has_curved_walls() {
-            return Err(ConfigError::Invalid {
-                origin,
-                key: "wall".into(),
-                value: "\"wall_weight\"".into(),
-                allowed: format!(
-                    "allowed on the {} scene: \"staircase\" or \"curved\" (the same on its flat walls); \"wall_weight\" needs walls made of curves (scene \"ogee\")",
-                    cfg.scene.name()
-                ),
-            });
-        }
         Ok(cfg)
     }
 

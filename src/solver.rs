@@ -13,7 +13,7 @@ use std::marker::PhantomData;
 use crate::boundary::Domain;
 use crate::config::{
     Collision, DummyPressure, InflowPressure, LaplacianKind, NegativePressure, PHat, PressureKind,
-    SolverKind, SourceKind, SurfaceRule, Variant, WcScheme,
+    SolverKind, SourceKind, SurfaceRule, Variant, WallKind, WcScheme,
 };
 use crate::diagnostics::{Checks, Divergence, Guard, Limits, Proximity};
 use crate::kernel::{Kernel, Radii};
@@ -283,6 +283,18 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// Switches on the BC-C wall-weight treatment with these tables.
     pub fn set_wall_weight(&mut self, tables: WallWeight) {
         self.wall_contact = Some(WallContact::new(tables, self.params.radii.re_max()));
+    }
+
+    /// The wall model of a scene whose walls are the box's particles (tank,
+    /// dam break): BC-C's tables for `wall = "wall_weight"` (built with its
+    /// wall row only, see `BoxDomain::water_column`), nothing for
+    /// `staircase` and `curved`, whose walls are all particles.
+    pub fn with_wall_model(mut self, wall: WallKind) -> Self {
+        if wall == WallKind::WallWeight {
+            let tables = WallWeight::build::<K>(&self.params.radii, self.params.l0);
+            self.set_wall_weight(tables);
+        }
+        self
     }
 
     /// Gravity vector with the ramp of §3.7 applied at time t.

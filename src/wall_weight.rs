@@ -53,6 +53,10 @@ impl Table {
 #[derive(Clone, Debug)]
 pub struct WallWeight {
     l0: Real,
+    /// The kernel w(r, re) and number-density radius the tables were built
+    /// with, for the corner quadrant of the box (`corner_n`).
+    w: fn(Real, Real) -> Real,
+    re_n: Real,
     zn: Table,
     zl1: Table,
     zg1: Table,
@@ -112,6 +116,8 @@ impl WallWeight {
         });
         WallWeight {
             l0,
+            w: K::w,
+            re_n: radii.n.re,
             zn,
             zl1,
             zg1,
@@ -128,6 +134,33 @@ impl WallWeight {
     /// (dimensionless; number-density radius); `n_i += Z_n(δ_i)`.
     pub fn z_n(&self, delta: Real) -> Real {
         self.zn.eval(delta)
+    }
+
+    /// The number density of the solid quadrant behind a right-angle
+    /// corner of two flat walls (the box of the tank and the dam break), for
+    /// a particle at distances `d1`, `d2` (metres) from the two wall layers:
+    /// the sum of w over the lattice points at (d1 + a l0, d2 + b l0) from
+    /// it, a, b ≥ 1, which both walls' Z_n count [PROJ]. Direct, not
+    /// tabulated: the quadrant is fixed to the corner, no offset to average.
+    pub fn corner_n(&self, d1: Real, d2: Real) -> Real {
+        let (re, l0) = (self.re_n, self.l0);
+        let mut acc = 0.0;
+        let mut a = 1.0;
+        while d1 + a * l0 < re {
+            let dx = d1 + a * l0;
+            let mut b = 1.0;
+            loop {
+                let dy = d2 + b * l0;
+                let r = (dx * dx + dy * dy).sqrt();
+                if r >= re {
+                    break;
+                }
+                acc += (self.w)(r, re);
+                b += 1.0;
+            }
+            a += 1.0;
+        }
+        acc
     }
 
     /// Z_L1(δ) = ⟨Σ_k w_lap(|r_k - r|) (r_k - r)·n̂⟩ < 0 (metres; Laplacian

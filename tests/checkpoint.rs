@@ -140,6 +140,17 @@ fn a_resumed_dam_break_ends_as_the_uninterrupted_one() {
 }
 
 #[test]
+fn a_resumed_wall_weight_dam_break_ends_as_the_uninterrupted_one() {
+    // BC-C on the box: two faces and a corner term in the tank's corners.
+    let cfg = config(
+        "benchmarks/dam_break.toml",
+        None,
+        &["a_over_l0=10", "t_end=0.25", "wall=wall_weight"],
+    );
+    check_resume(&cfg, 3, "wall-weight dam break");
+}
+
+#[test]
 fn a_resumed_wcmps_tank_ends_as_the_uninterrupted_one() {
     // WC-MPS with density diffusion carries the evolved n from step to step.
     let cfg = config(

@@ -13,7 +13,7 @@ use super::impact::{Experiment, BUCHNER_SHAPE};
 use super::probes::{water_level, ProbeRecord};
 pub use super::probes::{Probe, ProbeSampling, WaveGauge};
 use crate::boundary::{dummy_layers, BoxDomain};
-use crate::config::{ConfigError, Variant};
+use crate::config::{ConfigError, Variant, WallKind};
 use crate::diagnostics::Limits;
 use crate::kernel::Kernel;
 use crate::math::{norm2, sub, Real, Vec2, G};
@@ -325,14 +325,16 @@ impl DamBreakConfig {
     }
 }
 
-/// The column at rest with hydrostatic pressure, the tank walls around it.
-pub fn build(c: &DamBreakConfig, nd: usize) -> Particles {
+/// The column at rest with hydrostatic pressure, the tank walls around it
+/// (without `dummies`, BC-C, the wall row alone).
+pub fn build(c: &DamBreakConfig, nd: usize, dummies: bool) -> Particles {
     c.domain(nd).water_column(
         (c.column_width, c.column_height),
         c.l0(),
         nd,
         c.perturbation,
         c.seed,
+        dummies,
     )
 }
 
@@ -420,7 +422,7 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
     let u_ref = (2.0 * G * c.column_height).sqrt();
     let params = Params::new::<K>(variant, l0, 0.0, u_ref);
     let nd = dummy_layers(params.radii.re_max() / l0);
-    let particles = build(c, nd);
+    let particles = build(c, nd, variant.wall != WallKind::WallWeight);
     let fluid = particles.count(Kind::Fluid) as f64;
     let h = (c.column_height / l0).round() * l0;
     // E_av = E_p(0) - E_p,min: the column spread over the whole floor.
@@ -432,7 +434,7 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
         l0,
         fixed_dt: variant.dt.is_some(),
     };
-    Solver::new(particles, params, c.domain(nd), limits)
+    Solver::new(particles, params, c.domain(nd), limits).with_wall_model(variant.wall)
 }
 
 /// Runs the dam break with kernel `K` and gradient form `Gr`.

@@ -95,11 +95,6 @@ impl SceneConfig {
         }
     }
 
-    /// Walls made of curves (where the wall-weight treatment applies).
-    pub fn has_curved_walls(&self) -> bool {
-        matches!(self, SceneConfig::Ogee(_))
-    }
-
     pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         match self {
             SceneConfig::Tank(c) => c.validate(origin),

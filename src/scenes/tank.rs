@@ -1,5 +1,5 @@
 //! Hydrostatic tank (docs/method.md §6.1): still water of depth H in a tank of
-//! width W with staircase walls. The analytic pressure rho g (y_s - y) makes
+//! width W, walls as the variant says (`wall`). The analytic pressure rho g (y_s - y) makes
 //! it the first accuracy and noise check of every variant.
 
 use serde::{Deserialize, Serialize};
@@ -7,7 +7,7 @@ use serde_json::{json, Map, Value};
 
 use crate::boundary::{dummy_layers, BoxDomain};
 use crate::config::ConfigError;
-use crate::config::{DummyPressure, LaplacianKind, Variant};
+use crate::config::{DummyPressure, LaplacianKind, Variant, WallKind};
 use crate::diagnostics::Limits;
 use crate::kernel::Kernel;
 use crate::kernel::{Radii, Standard};
@@ -138,8 +138,16 @@ pub fn domain(c: &TankConfig, nd: usize) -> BoxDomain {
 
 /// Fluid on the lattice ((i + 1/2) l0, (j + 1/2) l0), walls and dummies below
 /// and beside it, all at rest with the hydrostatic pressure rho g (H - y).
-pub fn build(c: &TankConfig, nd: usize) -> Particles {
-    domain(c, nd).water_column((c.width, c.depth), c.l0(), nd, c.perturbation, c.seed)
+/// Without `dummies` (BC-C) the wall row alone.
+pub fn build(c: &TankConfig, nd: usize, dummies: bool) -> Particles {
+    domain(c, nd).water_column(
+        (c.width, c.depth),
+        c.l0(),
+        nd,
+        c.perturbation,
+        c.seed,
+        dummies,
+    )
 }
 
 /// Time averages of the §6.1 metrics over the second half of the run.
@@ -284,7 +292,7 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
     let l0 = c.l0();
     let params = Params::new::<K>(variant, l0, c.t_ramp, (G * c.depth).sqrt());
     let nd = dummy_layers(params.radii.re_max() / l0);
-    let particles = build(c, nd);
+    let particles = build(c, nd, variant.wall != WallKind::WallWeight);
     let fluid = particles.count(Kind::Fluid) as f64;
     let domain = domain(c, nd);
     let mass = RHO * l0 * l0 * fluid;
@@ -296,7 +304,7 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
         l0,
         fixed_dt: variant.dt.is_some(),
     };
-    Solver::new(particles, params, domain, limits)
+    Solver::new(particles, params, domain, limits).with_wall_model(variant.wall)
 }
 
 /// Runs the tank with kernel `K` and gradient form `Gr`.
@@ -503,7 +511,7 @@ pub fn example_ppe_of<V: Entry>(
         ..TankConfig::default()
     };
     let l0 = c.l0();
-    let mut p = build(&c, 3);
+    let mut p = build(&c, 3, true);
     for i in 0..p.len() {
         if p.kind[i] == Kind::Fluid {
             let s = (i as f64 * 12.9898).sin() * 43758.5453;

@@ -29,6 +29,12 @@ use crate::particles::Particles;
 pub struct WallState {
     pub delta: Vec<Real>,
     pub normal: Vec<Vec2>,
+    /// The second face in a corner of the box (absent in checkpoints
+    /// written before the box had BC-C: a curve has one face).
+    #[serde(default)]
+    pub second: Vec<(Real, Vec2)>,
+    #[serde(default)]
+    pub n_extra: Vec<Real>,
     pub rhs: Vec<Real>,
     pub guard_events: usize,
 }
@@ -64,6 +70,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             wall: self.wall_contact.as_ref().map(|w| WallState {
                 delta: w.delta.clone(),
                 normal: w.normal.clone(),
+                second: w.second.clone(),
+                n_extra: w.n_extra.clone(),
                 rhs: w.rhs.clone(),
                 guard_events: w.guard_events,
             }),
@@ -121,6 +129,8 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         if let (Some(w), Some(mine)) = (st.wall, &mut self.wall_contact) {
             mine.delta = w.delta;
             mine.normal = w.normal;
+            mine.second = w.second;
+            mine.n_extra = w.n_extra;
             mine.rhs = w.rhs;
             mine.guard_events = w.guard_events;
         }
