@@ -67,6 +67,55 @@ fn shipped_default_variant_equals_builtin_defaults() {
     assert_eq!(cfg.variant, Variant::default());
 }
 
+/// Every shipped variant file but `default.toml` (the full, commented list)
+/// holds only what it changes from the defaults, so a reader sees what the
+/// variant is; a key restated at its default value fails, unless a shipped
+/// scene's `[variant]` table sets that key otherwise: then the file pins
+/// it against the scene (WC-MPS keeps rule F1 and the clamp on the ogee).
+#[test]
+fn variant_files_hold_only_what_they_change() {
+    let defaults = toml::Table::try_from(Variant::default()).unwrap();
+    let mut pinned = std::collections::HashSet::new();
+    for b in std::fs::read_dir("benchmarks").unwrap() {
+        let p = b.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            let t: toml::Table = toml::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+            if let Some(toml::Value::Table(v)) = t.get("variant") {
+                pinned.extend(v.keys().cloned());
+            }
+        }
+    }
+    let same = |a: &toml::Value, b: &toml::Value| match (a, b) {
+        (toml::Value::Integer(x), toml::Value::Float(y))
+        | (toml::Value::Float(y), toml::Value::Integer(x)) => *x as f64 == *y,
+        _ => a == b,
+    };
+    for v in std::fs::read_dir("variants").unwrap() {
+        let p = v.unwrap().path();
+        if p.extension().is_none_or(|e| e != "toml") || p.ends_with("default.toml") {
+            continue;
+        }
+        let t: toml::Table = toml::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        for (k, val) in &t {
+            if k == "name" || pinned.contains(k) {
+                continue;
+            }
+            let d = &defaults[k];
+            if let (toml::Value::Table(sub), toml::Value::Table(dsub)) = (val, d) {
+                for (kk, vv) in sub {
+                    assert!(
+                        !same(vv, &dsub[kk]),
+                        "{}: {k}.{kk} = {vv} is the default",
+                        p.display()
+                    );
+                }
+            } else {
+                assert!(!same(val, d), "{}: {k} = {val} is the default", p.display());
+            }
+        }
+    }
+}
+
 #[test]
 fn shipped_variants_and_scene_parse() {
     for v in std::fs::read_dir("variants").unwrap() {
