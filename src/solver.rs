@@ -871,7 +871,7 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
                     };
                     let dmin = d2min.sqrt() / l0;
                     c.min_distance = c.min_distance.min(dmin);
-                    if dmin < 0.3 {
+                    if dmin < crate::diagnostics::threshold::CLOSE_PAIR {
                         c.close_pairs += 1;
                     }
                     if *int {

@@ -107,10 +107,14 @@ pub fn read_runs(dir: &Path) -> Result<(Vec<RunRecord>, Vec<String>), OutputErro
     Ok((out, left_out))
 }
 
-/// What a report says before its tables: runs left out, and the commits
-/// the runs were made at (a report names its commit; more than one is a
-/// warning, as their numbers may differ).
-pub fn provenance_notes(runs: &[RunRecord], left_out: &[String]) -> (String, Vec<String>) {
+/// What a report says before its tables: runs left out, planned runs
+/// missing, and the commits the runs were made at (a report names its
+/// commit; more than one is a warning, as their numbers may differ).
+pub fn provenance_notes(
+    runs: &[RunRecord],
+    left_out: &[String],
+    missing: &[String],
+) -> (String, Vec<String>) {
     let mut warnings = Vec::new();
     let mut commits: Vec<(String, usize)> = Vec::new();
     for r in runs {
@@ -152,7 +156,28 @@ pub fn provenance_notes(runs: &[RunRecord], left_out: &[String]) -> (String, Vec
         md.push_str(&format!("\n**Warning: {w}.**\n"));
         warnings.push(w);
     }
+    if !missing.is_empty() {
+        let w = format!(
+            "{} runs that sweep.json plans have no complete result under runs/ (not run yet, failed, or still running) and are not in this report: {}",
+            missing.len(),
+            missing.join(", ")
+        );
+        md.push_str(&format!("\n**Warning: {w}.**\n"));
+        warnings.push(w);
+    }
     (md, warnings)
+}
+
+/// The ids `dir/sweep.json` plans that `runs` lacks (none without a plan).
+fn missing_runs(dir: &Path, runs: &[RunRecord]) -> Vec<String> {
+    let Some(planned) = planned_ids(dir) else {
+        return Vec::new();
+    };
+    let found: BTreeSet<&str> = runs.iter().map(|r| r.id.as_str()).collect();
+    planned
+        .into_iter()
+        .filter(|id| !found.contains(id.as_str()))
+        .collect()
 }
 
 /// Columns that change from one run of the same configuration to the next.
@@ -307,7 +332,8 @@ pub struct Report {
 /// Writes `results.csv`, `report.md` and the figures into `dir`.
 pub fn write_report(dir: &Path) -> Result<Report, OutputError> {
     let (runs, left_out) = read_runs(dir)?;
-    let (notes, warnings) = provenance_notes(&runs, &left_out);
+    let missing = missing_runs(dir, &runs);
+    let (notes, warnings) = provenance_notes(&runs, &left_out, &missing);
     let w = |name: &str, text: &str| -> Result<(), OutputError> {
         let p = dir.join(name);
         let tmp = dir.join(format!(".{name}.tmp"));
@@ -681,7 +707,8 @@ mod tests {
             .is_file());
     }
 
-    /// Runs from two commits, and runs the sweep does not plan, are warned of.
+    /// Runs from two commits, runs the sweep does not plan, and planned runs
+    /// without a result are warned of.
     #[test]
     fn mixed_commits_and_unplanned_runs_are_warned_of() {
         let dir = tempfile::tempdir().unwrap();
@@ -691,12 +718,14 @@ mod tests {
             .unwrap()
             .replace("abcdef0123", "9999999999");
         fs::write(&m, text).unwrap();
-        let plan = serde_json::json!({"runs": [{"id": "run0"}, {"id": "run2"}]});
+        let plan = serde_json::json!({"runs": [{"id": "run0"}, {"id": "run2"}, {"id": "run9"}]});
         fs::write(dir.path().join("sweep.json"), plan.to_string()).unwrap();
         let r = write_report(dir.path()).unwrap();
-        assert_eq!(r.warnings.len(), 2, "{:?}", r.warnings);
+        assert_eq!(r.warnings.len(), 3, "{:?}", r.warnings);
         assert!(r.warnings[0].contains("2 commits: abcdef0 (1 runs), 9999999 (1 runs)"));
         assert!(r.warnings[1].contains("left out: run1"));
+        assert!(r.warnings[2].starts_with("1 runs that sweep.json plans"));
+        assert!(r.warnings[2].ends_with("not in this report: run9"));
         assert!(r.markdown.contains("**Warning: "));
     }
 }
