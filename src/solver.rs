@@ -79,6 +79,10 @@ pub struct Params {
     pub coarse_cells: Real,
     /// t_ramp: gravity grows linearly from 0 to g over [0, t_ramp] (§3.7).
     pub t_ramp: Real,
+    /// a_f: the acceleration of the frame the scene is written in (a tank
+    /// that accelerates, `TankConfig::acceleration`); the body force per
+    /// unit mass is g - a_f, ramped with gravity. Zero for a frame at rest.
+    pub frame_acceleration: Vec2,
     /// U_ref: the scene's characteristic speed (sqrt(g H)), a floor under
     /// |u|_max in the CFL limit so a fluid at rest does not get a huge dt.
     pub u_ref: Real,
@@ -149,6 +153,7 @@ impl Params {
             max_iterations: v.max_iterations,
             coarse_cells: v.coarse_cell,
             t_ramp,
+            frame_acceleration: [0.0, 0.0],
             u_ref,
             pressure: v.pressure,
             sound_speed: c0,
@@ -297,14 +302,17 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         self
     }
 
-    /// Gravity vector with the ramp of §3.7 applied at time t.
+    /// The body force per unit mass at time t: gravity less the frame's
+    /// acceleration, g - a_f, with the ramp of §3.7 applied (for a frame at
+    /// rest exactly (0, -g f), as before the frame entered).
     pub fn gravity(&self, t: Real) -> Vec2 {
         let f = if self.params.t_ramp > 0.0 {
             (t / self.params.t_ramp).min(1.0)
         } else {
             1.0
         };
-        [0.0, -G * f]
+        let a = self.params.frame_acceleration;
+        [(0.0 - a[0]) * f, (-G - a[1]) * f]
     }
 
     fn next_dt(&self) -> Real {

@@ -125,3 +125,41 @@ fn centripetal_dummies_are_hydrostatic_on_flat_walls() {
     .unwrap();
     assert_eq!(d1.timeseries.rows, d2.timeseries.rows);
 }
+
+/// A tank accelerating horizontally at a = g/4: in its frame the body force
+/// is (-a, -g), and still water settles with the plane surface of slope
+/// -a/g and the pressure rho [g (y_s - y) - a (x - W/2)] (an exact solution,
+/// docs/method.md §6.1). The acceleration ramps up over 1 s, longer than the
+/// first sloshing period (0.71 s), and the second half of the 5 s run is
+/// averaged, so little sloshing is left. Both wall treatments: on the side
+/// walls the body force now has a normal part, which BC-C's tables carry.
+#[test]
+fn an_accelerated_tank_tilts_its_surface_by_a_over_g() {
+    for wall in ["staircase", "wall_weight"] {
+        let cfg = RunConfig::load(
+            Path::new("benchmarks/tank.toml"),
+            None,
+            &[
+                "h_over_l0=20".into(),
+                "acceleration=2.4525".into(),
+                "t_ramp=1.0".into(),
+                format!("wall={wall}"),
+            ],
+        )
+        .unwrap();
+        let out = run(&cfg, threads(1), &mut |_| {}).unwrap();
+        assert!(out.divergence.is_none(), "{wall}: {:?}", out.divergence);
+        assert_eq!(metric(&out, "surface_slope_exact"), -0.25);
+        // The slope of the 12 interior column tops, each read to a
+        // fraction of l0: l0/8 of error in the rise across their 11 l0 is
+        // 0.011 in slope, 4.5 % of 0.25 (measured 0.2 % and 0.8 %).
+        let e = metric(&out, "surface_slope_rel_err");
+        assert!(e.abs() < 0.05, "{wall}: surface slope off by {e}");
+        // The still tank's bound against the physical surface (above).
+        let l2h = metric(&out, "pressure_l2_rel_surface_half_l0");
+        assert!(
+            l2h < 0.05,
+            "{wall}: pressure_l2_rel_surface_half_l0 = {l2h}"
+        );
+    }
+}

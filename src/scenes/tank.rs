@@ -43,6 +43,13 @@ pub struct TankConfig {
     pub perturbation: f64,
     /// Seed of that displacement.
     pub seed: u64,
+    /// a: horizontal acceleration of the tank (m/s², toward +x), steady
+    /// after the ramp. In the tank's frame the body force is (-a, -g),
+    /// ramped with gravity over t_ramp, and still water has a plane surface
+    /// of slope dy_s/dx = -a/g and the pressure rho [g (y_s - y) - a (x -
+    /// W/2)], y_s the level at mid-width (docs/method.md §6.1). 0: the
+    /// still tank.
+    pub acceleration: f64,
 }
 
 impl Default for TankConfig {
@@ -57,6 +64,7 @@ impl Default for TankConfig {
             sample_interval: 0.01,
             perturbation: 0.0,
             seed: 1,
+            acceleration: 0.0,
         }
     }
 }
@@ -116,6 +124,20 @@ impl TankConfig {
                 "allowed: 0 < sample_interval <= t_end (s)",
             );
         }
+        // The tilted surface stays above half the depth and below the
+        // tops of the walls (a^2 < g^2 too: the slope stays below 1).
+        let rise = 0.5 * self.width * self.acceleration.abs() / G;
+        if !(self.acceleration.is_finite()
+            && rise < 0.5 * self.depth
+            && self.depth + rise < self.wall_height
+            && self.acceleration.abs() < G)
+        {
+            return bad(
+                "acceleration",
+                self.acceleration,
+                "allowed: |acceleration| < g with the tilted surface's rise W |a| / (2 g) below depth/2 and below wall_height - depth (m/s²)",
+            );
+        }
         if !(0.0..=0.3).contains(&self.perturbation) {
             return bad(
                 "perturbation",
@@ -167,11 +189,16 @@ struct Accum {
     density_drift: f64,
     side_force: f64,
     probe: Vec<f64>,
+    /// Sum of the surface slopes (the accelerated tank; absent in
+    /// checkpoints of the still tank written before it).
+    #[serde(default)]
+    slope: f64,
 }
 
 /// Instantaneous tank measurements of one sample.
 struct Sample {
     surface: f64,
+    slope: f64,
     l2: f64,
     l2_half: f64,
     linf: f64,
@@ -184,8 +211,10 @@ struct Sample {
 }
 
 /// y_s: mean over columns of width l0 at least re_lap from the side walls of
-/// the highest fluid particle's y (docs/method.md §6.1).
-fn surface_height(p: &Particles, width: Real, l0: Real, re_lap: Real) -> Real {
+/// the highest fluid particle's y (docs/method.md §6.1), and the
+/// least-squares slope of those column tops against the column centres
+/// (the accelerated tank's tilt; 0 with fewer than 2 columns).
+fn surface_height(p: &Particles, width: Real, l0: Real, re_lap: Real) -> (Real, Real) {
     let nx = (width / l0).round() as usize;
     let skip = (re_lap / l0).ceil() as usize;
     let mut top = vec![Real::MIN; nx];
@@ -195,20 +224,32 @@ fn surface_height(p: &Particles, width: Real, l0: Real, re_lap: Real) -> Real {
             top[c] = top[c].max(r[1]);
         }
     }
-    let cols: Vec<Real> = top[skip.min(nx / 2)..nx - skip.min(nx / 2)]
+    let first = skip.min(nx / 2);
+    let cols: Vec<(Real, Real)> = top[first..nx - first]
         .iter()
-        .copied()
-        .filter(|v| *v > Real::MIN)
+        .enumerate()
+        .filter(|(_, v)| **v > Real::MIN)
+        .map(|(k, v)| ((first + k) as Real + 0.5, *v))
         .collect();
-    cols.iter().sum::<Real>() / cols.len().max(1) as Real
+    let n = cols.len().max(1) as Real;
+    let mean = cols.iter().map(|c| c.1).sum::<Real>() / n;
+    let xm = cols.iter().map(|c| c.0).sum::<Real>() / n;
+    let (sxy, sxx) = cols.iter().fold((0.0, 0.0), |(a, b), &(x, y)| {
+        (a + (x - xm) * (y - mean), b + (x - xm) * (x - xm))
+    });
+    let slope = if sxx > 0.0 { sxy / (sxx * l0) } else { 0.0 };
+    (mean, slope)
 }
 
 fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, BoxDomain>, c: &TankConfig) -> Sample {
     let p = &s.particles;
     let l0 = s.params.l0;
     let re_lap = s.params.radii.lap.re;
-    let ys = surface_height(p, c.width, l0, re_lap);
+    let (ys, slope) = surface_height(p, c.width, l0, re_lap);
     let rgh = RHO * G * c.depth;
+    // The accelerated tank's tilt: rho a (x - W/2), 0 in the still tank.
+    let (a, mid) = (c.acceleration, 0.5 * c.width);
+    let tilt = |x: Real| RHO * a * (x - mid);
     let (mut e2, mut e2h, mut a2, mut a2h, mut linf) = (0.0, 0.0, 0.0, 0.0, 0.0f64);
     let (mut sy, mut sp, mut syy, mut syp, mut m) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for i in 0..p.len() {
@@ -216,13 +257,15 @@ fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, BoxDomain>, c: &TankCo
             continue;
         }
         let (y, pr) = (p.pos[i][1], p.pressure[i]);
-        let pa = RHO * G * (ys - y);
-        let pah = RHO * G * (ys + 0.5 * l0 - y);
+        let pa = RHO * G * (ys - y) - tilt(p.pos[i][0]);
+        let pah = RHO * G * (ys + 0.5 * l0 - y) - tilt(p.pos[i][0]);
         e2 += (pr - pa).powi(2);
         a2 += pa * pa;
         e2h += (pr - pah).powi(2);
         a2h += pah * pah;
         linf = linf.max((pr - pa).abs() / rgh);
+        // The noise fit sees the pressure without the tilt's x part.
+        let pr = pr + tilt(p.pos[i][0]);
         sy += y;
         sp += pr;
         syy += y * y;
@@ -230,22 +273,22 @@ fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, BoxDomain>, c: &TankCo
         m += 1.0;
     }
     // Noise: std of the residual of the least-squares line p_fit(y).
-    let slope = (m * syp - sy * sp) / (m * syy - sy * sy);
-    let icpt = (sp - slope * sy) / m;
+    let fit = (m * syp - sy * sp) / (m * syy - sy * sy);
+    let icpt = (sp - fit * sy) / m;
     let mut res2 = 0.0;
     for i in 0..p.len() {
         if s.interior[i] {
-            let (y, pr) = (p.pos[i][1], p.pressure[i]);
-            res2 += (pr - (icpt + slope * y)).powi(2);
+            let (y, pr) = (p.pos[i][1], p.pressure[i] + tilt(p.pos[i][0]));
+            res2 += (pr - (icpt + fit * y)).powi(2);
         }
     }
     // Wall particles below the surface, and the force on the left side wall.
     let (mut w2, mut wa2, mut force) = (0.0, 0.0, 0.0);
     for i in 0..p.len() {
-        if p.kind[i] != Kind::Wall || p.pos[i][1] >= ys {
+        let pa = RHO * G * (ys - p.pos[i][1]) - tilt(p.pos[i][0]);
+        if p.kind[i] != Kind::Wall || pa <= 0.0 {
             continue;
         }
-        let pa = RHO * G * (ys - p.pos[i][1]);
         w2 += (p.pressure[i] - pa).powi(2);
         wa2 += pa * pa;
         if p.pos[i][0] < 0.0 && p.pos[i][1] > 0.0 {
@@ -269,8 +312,11 @@ fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, BoxDomain>, c: &TankCo
         nf += 1.0;
     }
     let uref = (G * c.depth).sqrt();
+    // The depth at the left wall: y_s + (W/2) a/g on the tilted surface.
+    let h_left = ys + mid * a / G;
     Sample {
         surface: ys,
+        slope,
         l2: (e2 / a2).sqrt(),
         l2_half: (e2h / a2h).sqrt(),
         linf,
@@ -278,7 +324,7 @@ fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, BoxDomain>, c: &TankCo
         wall_l2: (w2 / wa2).sqrt(),
         max_speed: umax / uref,
         rms_speed: (u2 / nf).sqrt() / uref,
-        side_force: force / (0.5 * RHO * G * ys * ys) - 1.0,
+        side_force: force / (0.5 * RHO * G * h_left * h_left) - 1.0,
         probe: if ww > 0.0 { pw / ww } else { 0.0 },
     }
 }
@@ -290,17 +336,21 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
     variant: &Variant,
 ) -> Solver<K, Gr, BoxDomain> {
     let l0 = c.l0();
-    let params = Params::new::<K>(variant, l0, c.t_ramp, (G * c.depth).sqrt());
+    let mut params = Params::new::<K>(variant, l0, c.t_ramp, (G * c.depth).sqrt());
+    params.frame_acceleration = [c.acceleration, 0.0];
     let nd = dummy_layers(params.radii.re_max() / l0);
     let particles = build(c, nd, variant.wall != WallKind::WallWeight);
     let fluid = particles.count(Kind::Fluid) as f64;
     let domain = domain(c, nd);
     let mass = RHO * l0 * l0 * fluid;
+    // The accelerated tank releases rho g (a/g)^2 W^3 / 24 per unit length
+    // going from the flat start to the tilted surface (0 when still).
+    let tilt_energy = RHO * G * (c.acceleration / G).powi(2) * c.width.powi(3) / 24.0;
     let limits = Limits {
         u_cap: 3.0 * (2.0 * G * c.depth).sqrt(),
         // Still water has no potential energy to release; the floor (PROJ)
         // corresponds to an RMS speed of about 0.045 sqrt(gH).
-        e_available: 1e-3 * mass * G * c.depth,
+        e_available: 1e-3 * mass * G * c.depth + tilt_energy,
         l0,
         fixed_dt: variant.dt.is_some(),
     };
@@ -314,7 +364,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(
 ) -> Result<RunOutput, RunError> {
     let l0 = c.l0();
     let mut solver = solver::<K, Gr>(c, ctx.variant);
-    let y0 = surface_height(&solver.particles, c.width, l0, solver.params.radii.lap.re);
+    let (y0, _) = surface_height(&solver.particles, c.width, l0, solver.params.radii.lap.re);
     let t_avg = 0.5 * c.t_end;
     let columns = [
         "surface_y",
@@ -344,6 +394,7 @@ pub fn run<K: Kernel, Gr: GradientForm>(
                 acc.surface_drift += (m.surface - y0) / c.depth;
                 acc.density_drift += s.last.density_drift;
                 acc.side_force += m.side_force;
+                acc.slope += m.slope;
                 acc.probe.push(m.probe);
             }
             vec![m.surface, m.probe, m.l2, m.noise, s.last.density_drift]
@@ -392,6 +443,21 @@ pub fn run<K: Kernel, Gr: GradientForm>(
             Value::Null
         },
     );
+    if c.acceleration != 0.0 {
+        // The tilt against its exact value -a/g (§6.1): the slope of the
+        // column tops averaged over the window, relative.
+        let exact = -c.acceleration / G;
+        m.insert("surface_slope".into(), avg(acc.slope));
+        m.insert("surface_slope_exact".into(), json!(exact));
+        m.insert(
+            "surface_slope_rel_err".into(),
+            if acc.samples > 0 {
+                json!(acc.slope / k / exact - 1.0)
+            } else {
+                Value::Null
+            },
+        );
+    }
     m.insert("averaging_window_s".into(), json!([t_avg, c.t_end]));
     m.insert("averaging_samples".into(), json!(acc.samples));
     out.scene_metrics = m;
@@ -447,7 +513,7 @@ fn pressure_figure<K: Kernel, Gr: GradientForm>(
     c: &TankConfig,
 ) -> String {
     let p = &s.particles;
-    let ys = surface_height(p, c.width, s.params.l0, s.params.radii.lap.re);
+    let (ys, _) = surface_height(p, c.width, s.params.l0, s.params.radii.lap.re);
     let mut interior = Vec::new();
     let mut other = Vec::new();
     for i in 0..p.len() {
