@@ -4,7 +4,7 @@
 //! metric against each axis, the best run per scene and metric, and the
 //! diverged runs.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -295,6 +295,45 @@ pub(crate) fn label(r: &RunRecord) -> String {
         .join(" ")
 }
 
+/// Per run id, its name in the report's tables: its sweep axes ([`label`])
+/// plus the scene keys of `resolved.toml` that differ between runs of the
+/// same scene and are no axis. A sweep with one scene file at two
+/// resolutions (two `[[scenes]]` entries, no axis between them) then tells
+/// them apart (`h_over_l0=20`).
+fn table_labels(dir: &Path, runs: &[RunRecord]) -> HashMap<String, String> {
+    let scene_of = |r: &RunRecord| -> Map<String, Value> {
+        fs::read_to_string(dir.join("runs").join(&r.id).join("resolved.toml"))
+            .ok()
+            .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
+            .and_then(|t| t.get("scene").cloned())
+            .and_then(|v| serde_json::to_value(v).ok())
+            .and_then(|v| v.as_object().cloned())
+            .unwrap_or_default()
+    };
+    let tables: Vec<Map<String, Value>> = runs.iter().map(scene_of).collect();
+    let mut out = HashMap::new();
+    for (r, t) in runs.iter().zip(&tables) {
+        let differing: Vec<String> = t
+            .iter()
+            .filter(|(k, v)| {
+                k.as_str() != "scene"
+                    && !r.point.contains_key(k.as_str())
+                    && runs
+                        .iter()
+                        .zip(&tables)
+                        .any(|(o, ot)| o.scene == r.scene && ot.get(k.as_str()) != Some(v))
+            })
+            .map(|(k, v)| format!("{k}={}", cell(Some(v))))
+            .collect();
+        let mut l = label(r);
+        if !differing.is_empty() {
+            l = format!("{} {l}", differing.join(" "));
+        }
+        out.insert(r.id.clone(), l);
+    }
+    out
+}
+
 /// Axis values in ascending order when all are numbers (beta 0.9, 0.95,
 /// 0.97), else in the order the runs gave them.
 pub(crate) fn sort_categories(c: &mut [String]) {
@@ -349,6 +388,8 @@ pub fn write_report(dir: &Path) -> Result<Report, OutputError> {
         runs.len()
     );
     md.push_str(&notes);
+    let names = table_labels(dir, &runs);
+    let label = |r: &RunRecord| names.get(&r.id).cloned().unwrap_or_else(|| label(r));
     let scenes: BTreeSet<&str> = runs.iter().map(|r| r.scene.as_str()).collect();
     for scene in scenes {
         let rs: Vec<&RunRecord> = runs.iter().filter(|r| r.scene == scene).collect();
@@ -705,6 +746,26 @@ mod tests {
             .path()
             .join("tank_pressure_l2_rel_convergence.svg")
             .is_file());
+    }
+
+    /// Two entries of one scene file at two resolutions, with the same axes,
+    /// are told apart in the tables by the scene key that differs, and only
+    /// by that one.
+    #[test]
+    fn runs_of_one_scene_are_labelled_by_the_scene_keys_that_differ() {
+        let dir = tempfile::tempdir().unwrap();
+        fake_sweep(dir.path());
+        for (k, h) in [20, 40, 40].iter().enumerate() {
+            let t = format!("[scene]\nscene = \"tank\"\nh_over_l0 = {h}.0\ndepth = 0.4\n");
+            fs::write(dir.path().join(format!("runs/run{k}/resolved.toml")), t).unwrap();
+        }
+        let (runs, _) = read_runs(dir.path()).unwrap();
+        let names = table_labels(dir.path(), &runs);
+        assert_eq!(names["run0"], "h_over_l0=20.0 beta=0.97");
+        assert_eq!(names["run1"], "h_over_l0=40.0 beta=0.9");
+        let md = write_report(dir.path()).unwrap().markdown;
+        assert!(md.contains("| h_over_l0=20.0 beta=0.97 |"), "{md}");
+        assert!(!md.contains("depth="));
     }
 
     /// Runs from two commits, runs the sweep does not plan, and planned runs
