@@ -746,13 +746,19 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// section crossings of the open boundaries.
     fn end_open_boundaries(&mut self) {
         if let Some(wc) = &mut self.wall_contact {
-            // The guard may push particles back: the list is not current.
-            self.nbr_current = false;
-            wc.guard(
+            // A particle the guard pushed back moved after the list was
+            // built: only then is the list not current. (Until eb57bff every
+            // BC-C step dropped it, and searched again: the neighbour phase
+            // of a BC-C tank took 23 % of the step against the staircase's
+            // 16 %, reports/box_walls.)
+            let events = wc.guard(
                 &self.domain,
                 &mut self.particles,
                 self.params.collision.restitution,
             );
+            if events > 0 {
+                self.nbr_current = false;
+            }
         }
         if let Some(ob) = &mut self.open {
             ob.end_step(&self.particles);
