@@ -405,3 +405,49 @@ fn a_sweep_refuses_runs_of_another_configuration() {
     small_sweep(&out, &["--shard", "2/6", "--fresh"], 0);
     assert!(!foreign.exists() && first.join("metrics.json").is_file());
 }
+
+/// The metric names the report's tables, the one-line summary and the
+/// scenes' headlines refer to are strings: a misspelt one would leave a
+/// column empty without a word. Every scene, run briefly, writes each name
+/// it is referred to by (the value may be null after so short a run). The
+/// Buchner dam break is checked for its headline only: the sweep report's
+/// dam-break tables are Martin & Moyce's (a Buchner run's errors are maps
+/// per probe, which the impact reports tabulate themselves).
+#[test]
+fn every_metric_the_report_names_is_written_by_its_scene() {
+    use mpsbench::config::RunConfig;
+    use mpsbench::harness::report::scene_metrics;
+    use mpsbench::run::{run, RunOptions};
+    for (file, sets) in [
+        ("benchmarks/tank.toml", &["h_over_l0=10", "t_end=0.3"][..]),
+        (
+            "benchmarks/dam_break.toml",
+            &["a_over_l0=10", "t_end=0.08"][..],
+        ),
+        (
+            "benchmarks/dam_break_buchner.toml",
+            &["a_over_l0=10", "t_end=0.1"][..],
+        ),
+        (
+            "benchmarks/ogee_b.toml",
+            &["hd_over_l0=5", "t_end=0.2", "steady_min_time=0.1"][..],
+        ),
+    ] {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let cfg = RunConfig::load(Path::new(file), None, &sets).unwrap();
+        let opts = RunOptions {
+            threads: Some(1),
+            ..RunOptions::default()
+        };
+        let m = run(&cfg, opts, &mut |_| {}).unwrap().metrics();
+        let (head, table) = scene_metrics(cfg.scene.name());
+        let report: Vec<&str> = if file.ends_with("buchner.toml") {
+            Vec::new()
+        } else {
+            std::iter::once(head).chain(table.iter().copied()).collect()
+        };
+        for name in std::iter::once(cfg.scene.headline()).chain(report) {
+            assert!(m.contains_key(name), "{file}: no metric `{name}`");
+        }
+    }
+}

@@ -246,8 +246,10 @@ pub fn results_csv(runs: &[RunRecord]) -> String {
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
-/// The metric a scene is judged by first, and the others of its table.
-fn scene_metrics(scene: &str) -> (&'static str, &'static [&'static str]) {
+/// The metric a scene is judged by first, and the others of its table
+/// (names of its `metrics.json`; `tests/harness.rs` runs every scene and
+/// checks that it writes each of them).
+pub fn scene_metrics(scene: &str) -> (&'static str, &'static [&'static str]) {
     match scene {
         "tank" => (
             "pressure_l2_rel",
