@@ -297,12 +297,12 @@ pub(crate) fn label(r: &RunRecord) -> String {
         .join(" ")
 }
 
-/// Per run id, its name in the report's tables: its sweep axes ([`label`])
-/// plus the scene keys of `resolved.toml` that differ between runs of the
-/// same scene and are no axis. A sweep with one scene file at two
-/// resolutions (two `[[scenes]]` entries, no axis between them) then tells
-/// them apart (`h_over_l0=20`).
-fn table_labels(dir: &Path, runs: &[RunRecord]) -> HashMap<String, String> {
+/// Per run id, the scene keys of its `resolved.toml` that differ between
+/// runs of the same scene and are no axis (`h_over_l0=20.0`; empty when
+/// none). A sweep with one scene file at two resolutions (two `[[scenes]]`
+/// entries, no axis between them) is told apart by them: in the tables'
+/// run names and in the colours of the by-axis figures.
+fn scene_keys(dir: &Path, runs: &[RunRecord]) -> HashMap<String, String> {
     let scene_of = |r: &RunRecord| -> Map<String, Value> {
         fs::read_to_string(dir.join("runs").join(&r.id).join("resolved.toml"))
             .ok()
@@ -327,13 +327,18 @@ fn table_labels(dir: &Path, runs: &[RunRecord]) -> HashMap<String, String> {
             })
             .map(|(k, v)| format!("{k}={}", cell(Some(v))))
             .collect();
-        let mut l = label(r);
-        if !differing.is_empty() {
-            l = format!("{} {l}", differing.join(" "));
-        }
-        out.insert(r.id.clone(), l);
+        out.insert(r.id.clone(), differing.join(" "));
     }
     out
+}
+
+/// `a b`, or whichever of the two is not empty.
+fn joined(a: &str, b: &str) -> String {
+    match (a.is_empty(), b.is_empty()) {
+        (true, _) => b.to_string(),
+        (_, true) => a.to_string(),
+        _ => format!("{a} {b}"),
+    }
 }
 
 /// Axis values in ascending order when all are numbers (beta 0.9, 0.95,
@@ -390,8 +395,9 @@ pub fn write_report(dir: &Path) -> Result<Report, OutputError> {
         runs.len()
     );
     md.push_str(&notes);
-    let names = table_labels(dir, &runs);
-    let label = |r: &RunRecord| names.get(&r.id).cloned().unwrap_or_else(|| label(r));
+    let keys = scene_keys(dir, &runs);
+    let keys_of = |r: &RunRecord| keys.get(&r.id).map_or("", String::as_str);
+    let label = |r: &RunRecord| joined(keys_of(r), &label(r));
     let scenes: BTreeSet<&str> = runs.iter().map(|r| r.scene.as_str()).collect();
     for scene in scenes {
         let rs: Vec<&RunRecord> = runs.iter().filter(|r| r.scene == scene).collect();
@@ -448,7 +454,12 @@ pub fn write_report(dir: &Path) -> Result<Report, OutputError> {
             }
             a
         };
-        md.push_str("\nEach metric against each axis, runs that did not diverge (one colour per value of another axis):\n");
+        let keyed = rs.iter().any(|r| !keys_of(r).is_empty());
+        md.push_str(if keyed {
+            "\nEach metric against each axis, runs that did not diverge (one colour per value of another axis and of the scene keys that tell the scene's entries apart):\n"
+        } else {
+            "\nEach metric against each axis, runs that did not diverge (one colour per value of another axis):\n"
+        });
         for metric in table {
             let ok_m: Vec<&RunRecord> = rs
                 .iter()
@@ -477,7 +488,9 @@ pub fn write_report(dir: &Path) -> Result<Report, OutputError> {
                     let g = colour_axis
                         .as_ref()
                         .map(|c| format!("{c}={}", cell(r.point.get(c))))
-                        .unwrap_or_else(|| "runs".into());
+                        .unwrap_or_default();
+                    let g = joined(keys_of(r), &g);
+                    let g = if g.is_empty() { "runs".to_string() } else { g };
                     let x = cats
                         .iter()
                         .position(|c| *c == cell(r.point.get(axis)))
@@ -751,8 +764,8 @@ mod tests {
     }
 
     /// Two entries of one scene file at two resolutions, with the same axes,
-    /// are told apart in the tables by the scene key that differs, and only
-    /// by that one.
+    /// are told apart in the tables and the by-axis figures by the scene key
+    /// that differs, and only by that one.
     #[test]
     fn runs_of_one_scene_are_labelled_by_the_scene_keys_that_differ() {
         let dir = tempfile::tempdir().unwrap();
@@ -762,12 +775,15 @@ mod tests {
             fs::write(dir.path().join(format!("runs/run{k}/resolved.toml")), t).unwrap();
         }
         let (runs, _) = read_runs(dir.path()).unwrap();
-        let names = table_labels(dir.path(), &runs);
-        assert_eq!(names["run0"], "h_over_l0=20.0 beta=0.97");
-        assert_eq!(names["run1"], "h_over_l0=40.0 beta=0.9");
+        let keys = scene_keys(dir.path(), &runs);
+        assert_eq!(keys["run0"], "h_over_l0=20.0");
+        assert_eq!(keys["run1"], "h_over_l0=40.0");
         let md = write_report(dir.path()).unwrap().markdown;
         assert!(md.contains("| h_over_l0=20.0 beta=0.97 |"), "{md}");
         assert!(!md.contains("depth="));
+        // The by-beta figure colours the two resolutions apart.
+        let svg = fs::read_to_string(dir.path().join("tank_pressure_l2_rel_by_beta.svg")).unwrap();
+        assert!(svg.contains("h_over_l0=20.0") && svg.contains("h_over_l0=40.0"));
     }
 
     /// Runs from two commits, runs the sweep does not plan, and planned runs
