@@ -28,6 +28,7 @@ use mpsbench::config::SolverKind;
 use mpsbench::neighbors::{CellList, NeighborList};
 use mpsbench::ppe::{LinearSolver, Rows};
 use mpsbench::scenes::tank::{build, example_ppe_at, TankConfig};
+use mpsbench::scenes::Scene;
 
 const SIZES: [f64; 3] = [40.0, 80.0, 160.0];
 

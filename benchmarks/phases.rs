@@ -11,7 +11,7 @@ use mpsbench::kernel::Wendland;
 use mpsbench::neighbors::{CellList, NeighborList};
 use mpsbench::operators::{self, MinPressure};
 use mpsbench::ppe::{Assembly, LinearSolver, PpeInputs, Source};
-use mpsbench::scenes::{dam_break, tank};
+use mpsbench::scenes::{dam_break, tank, Scene};
 use mpsbench::solver::{Solver, RHO};
 
 type S = Solver<Wendland, MinPressure, BoxDomain>;
@@ -29,11 +29,8 @@ fn scenes(h: f64) -> Vec<(&'static str, S)> {
         ..Default::default()
     };
     let mut out = vec![
-        ("tank", tank::solver::<Wendland, MinPressure>(&t, &v)),
-        (
-            "dam_break",
-            dam_break::solver::<Wendland, MinPressure>(&d, &v),
-        ),
+        ("tank", t.solver::<Wendland, MinPressure>(&v)),
+        ("dam_break", d.solver::<Wendland, MinPressure>(&v)),
     ];
     for (_, s) in &mut out {
         for _ in 0..5 {

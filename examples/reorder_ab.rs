@@ -27,7 +27,7 @@ use mpsbench::math::Real;
 use mpsbench::neighbors::CellList;
 use mpsbench::operators::MinPressure;
 use mpsbench::particles::{Kind, PermuteScratch};
-use mpsbench::scenes::{dam_break, ogee_run, tank, SceneConfig};
+use mpsbench::scenes::{Scene, SceneVisitor};
 use mpsbench::solver::Solver;
 use mpsbench::timing::{process_cpu_seconds, Phase};
 
@@ -82,17 +82,15 @@ fn main() {
     };
     type W = Wendland;
     type M = MinPressure;
-    match &cfg.scene {
-        SceneConfig::DamBreak(c) => compare(&settings, c.t_end, |s| {
-            dam_break::solver::<W, M>(c, &variant(s))
-        }),
-        SceneConfig::Tank(c) => {
-            compare(&settings, c.t_end, |s| tank::solver::<W, M>(c, &variant(s)))
+    /// The comparison on the scene's own solver type.
+    struct Compare<'a, F>(&'a [(String, Setting)], F);
+    impl<F: Fn(Setting) -> mpsbench::config::Variant> SceneVisitor for Compare<'_, F> {
+        type Output = ();
+        fn visit<S: Scene>(self, c: &S) {
+            compare(self.0, c.t_end(), |s| c.solver::<W, M>(&(self.1)(s)))
         }
-        SceneConfig::Ogee(c) => compare(&settings, c.t_end, |s| {
-            ogee_run::solver::<W, M>(c, &variant(s)).solver
-        }),
     }
+    cfg.scene.visit(Compare(&settings, variant));
     println!(
         "scene {scene}, sets {:?}, one thread, chunks of {CHUNK} steps round-robin",
         &sets

@@ -314,9 +314,16 @@ fn read_reference(a: &RunArgs, cfg: &RunConfig) -> anyhow::Result<Option<Vec<(f6
     Ok(match &a.reference {
         Some(path) => {
             anyhow::ensure!(
-                cfg.scene.name() == "ogee",
-                "--reference {}: only the ogee scene has a free-surface profile to compare",
-                path.display()
+                cfg.scene.info().takes_profile,
+                "--reference {}: the {} scene has no free-surface profile to compare (only {})",
+                path.display(),
+                cfg.scene.name(),
+                mpsbench::scenes::SCENES
+                    .iter()
+                    .filter(|s| s.takes_profile)
+                    .map(|s| s.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             );
             let text = std::fs::read_to_string(path)
                 .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;

@@ -51,29 +51,10 @@ pub struct Estimate {
     pub steps_at_least: f64,
 }
 
-/// The particles a scene starts with, from its geometry.
+/// The particles a scene starts with, from its geometry
+/// ([`crate::scenes::Scene::particles_estimate`]).
 pub fn particles(scene: &SceneConfig) -> f64 {
-    let l0 = scene.l0();
-    let walls = |length: f64| WALL_LAYERS * (length / l0 + 2.0 * WALL_LAYERS);
-    match scene {
-        SceneConfig::Tank(c) => {
-            c.width * c.depth / (l0 * l0) + walls(c.width + 2.0 * c.wall_height)
-        }
-        SceneConfig::DamBreak(c) => {
-            c.column_width * c.column_height / (l0 * l0)
-                + walls(c.tank_length + 2.0 * c.tank_height)
-        }
-        SceneConfig::Ogee(c) => {
-            // The reservoir from the inflow to the upstream face at depth
-            // P + H0, the flow over the crest and face (about H0 deep) to
-            // the outflow, the floor, face and apron as walls.
-            let (hd, p, h0) = (c.hd, c.p_over_hd * c.hd, c.head_guess());
-            let upstream = (-c.x_in_over_hd * hd) * (p + h0);
-            let downstream = c.x_out_over_hd * hd * h0;
-            let wall = c.x_out_over_hd * hd - c.x_in_over_hd * hd + 2.0 * p;
-            (upstream + downstream) / (l0 * l0) + walls(wall)
-        }
-    }
+    scene.particles_estimate(WALL_LAYERS)
 }
 
 /// The estimate of a run with `frames` ParaView frames.

@@ -13,7 +13,7 @@ use crate::diagnostics::Divergence;
 use crate::kernel::{CubicSpline, Kernel, Poly3, Standard, Wendland};
 use crate::operators::{Cmps, GradientForm, MinPressure, Toyoda};
 use crate::particles::Kind;
-use crate::scenes::{dam_break, ogee, tank, SceneConfig};
+use crate::scenes::{Scene, SceneVisitor};
 use crate::solver::Solver;
 use crate::timing::Phase;
 use crate::vtu::Frame;
@@ -290,11 +290,17 @@ fn run_with<K: Kernel, G: GradientForm>(
         observer,
         resume: opts.resume,
     };
-    let mut out = match &cfg.scene {
-        SceneConfig::Tank(c) => tank::run::<K, G>(c, ctx)?,
-        SceneConfig::DamBreak(c) => dam_break::run::<K, G>(c, ctx)?,
-        SceneConfig::Ogee(c) => ogee::run::<K, G>(c, ctx)?,
-    };
+    /// The scene's run as [`SceneVisitor`] work.
+    struct Run<'a, K, G>(RunContext<'a>, std::marker::PhantomData<(K, G)>);
+    impl<K: Kernel, G: GradientForm> SceneVisitor for Run<'_, K, G> {
+        type Output = Result<RunOutput, RunError>;
+        fn visit<S: Scene>(self, scene: &S) -> Self::Output {
+            scene.run::<K, G>(self.0)
+        }
+    }
+    let mut out = cfg
+        .scene
+        .visit(Run::<K, G>(ctx, std::marker::PhantomData))?;
     let v = &cfg.variant;
     let m = &mut out.run_metrics;
     m.insert("scene".into(), json!(cfg.scene.name()));

@@ -169,6 +169,7 @@ mod tests {
     use crate::kernel::{Kernel, Radii, Standard, Wendland};
     use crate::math::{norm2, sub};
     use crate::scenes::tank::{self, TankConfig};
+    use crate::scenes::Scene;
 
     /// n_i by a direct sum over `p` (plus the wall term of `wc`).
     fn density<K: Kernel>(p: &Particles, i: usize, re: Real, wc: Option<&WallContact>) -> Real {

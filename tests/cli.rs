@@ -206,7 +206,7 @@ fn bad_reference_profiles_are_refused() {
         (
             "benchmarks/tank.toml",
             "tests/fixtures/bad/profile_one_column.csv",
-            "only the ogee scene",
+            "the tank scene has no free-surface profile to compare (only ogee)",
         ),
         (
             "benchmarks/ogee_b.toml",

@@ -11,6 +11,7 @@ use mpsbench::particles::Kind;
 use mpsbench::reference::{self, MM52_COLUMN, MM52_COLUMN_TABLE6, MM52_FRONT, MM52_FRONT_TABLE2};
 use mpsbench::run::{run, RunOptions};
 use mpsbench::scenes::dam_break::{interpolate, main_cluster, series_error, DamBreakConfig};
+use mpsbench::scenes::Scene;
 use mpsbench::vtu;
 
 #[test]
@@ -221,13 +222,11 @@ fn a_particle_beside_the_tank_is_lost_not_inside_the_wall() {
     use mpsbench::boundary::Domain;
     use mpsbench::kernel::Wendland;
     use mpsbench::operators::MinPressure;
-    use mpsbench::scenes::dam_break;
     let c = DamBreakConfig {
         a_over_l0: 10.0,
         ..Default::default()
     };
-    let mut s =
-        dam_break::solver::<Wendland, MinPressure>(&c, &mpsbench::config::Variant::default());
+    let mut s = c.solver::<Wendland, MinPressure>(&mpsbench::config::Variant::default());
     let l0 = s.params.l0;
     let i = (0..s.particles.len())
         .find(|&i| s.particles.kind[i] == Kind::Fluid)

@@ -21,7 +21,8 @@ use mpsbench::neighbors::{naive_neighbors, CellList};
 use mpsbench::operators::MinPressure;
 use mpsbench::particles::{Flag, Kind};
 use mpsbench::run::{run, RunOptions};
-use mpsbench::scenes::dam_break::{self, DamBreakConfig};
+use mpsbench::scenes::dam_break::DamBreakConfig;
+use mpsbench::scenes::Scene;
 use mpsbench::solver::Solver;
 
 type S = Solver<Wendland, MinPressure, BoxDomain>;
@@ -39,7 +40,7 @@ fn dam(reorder_interval: usize) -> S {
         reorder_interval,
         ..Variant::default()
     };
-    dam_break::solver::<Wendland, MinPressure>(&c, &v)
+    c.solver::<Wendland, MinPressure>(&v)
 }
 
 /// Largest differences in position (/l0), velocity (/sqrt(2 g H)) and

@@ -12,6 +12,7 @@ use std::path::Path;
 use super::report::{cell, diverged, label, num, RunRecord};
 use crate::output::OutputError;
 use crate::plot;
+use crate::scenes::{ogee::OgeeConfig, tank::TankConfig, Scene};
 
 /// x/Hd range of the straight 60° face used for the excess (docs/method.md §9).
 pub const FACE: (f64, f64) = (2.1, 3.2);
@@ -266,7 +267,10 @@ pub fn section(
          Wall-pressure roughness is the RMS deviation of p/(rho g Hd) along crest and face \
          from its own moving average over 11 stations (one spacing apart).\n",
     );
-    let ogee: Vec<&RunRecord> = runs.iter().filter(|r| r.scene == "ogee").collect();
+    let ogee: Vec<&RunRecord> = runs
+        .iter()
+        .filter(|r| r.scene == OgeeConfig::INFO.name)
+        .collect();
     // One section per case and resolution: (q, l0), both from metrics.json.
     let mut groups: Vec<(f64, f64)> = ogee
         .iter()
@@ -388,7 +392,10 @@ pub fn section(
         }
     }
     md.push_str(&c_with_head(&ogee));
-    let tank: Vec<&RunRecord> = runs.iter().filter(|r| r.scene == "tank").collect();
+    let tank: Vec<&RunRecord> = runs
+        .iter()
+        .filter(|r| r.scene == TankConfig::INFO.name)
+        .collect();
     if !tank.is_empty() {
         md.push_str("\n### Tank: pressure against the hydrostatic solution, and its noise\n\n| run | WC | diverged | pressure_noise_rel | pressure_l2_rel | steps | CPU s |\n|---|---|---|---|---|---|---|\n");
         for r in tank {

@@ -16,12 +16,7 @@ use crate::plot;
 
 /// The resolution key of a scene (what l0 is set by).
 pub fn resolution_key(scene: &str) -> Option<&'static str> {
-    match scene {
-        "tank" => Some("h_over_l0"),
-        "dam_break" => Some("a_over_l0"),
-        "ogee" => Some("hd_over_l0"),
-        _ => None,
-    }
+    crate::scenes::info(scene).map(|i| i.resolution_key)
 }
 
 /// The least-squares slope of log y against log x, with the number of

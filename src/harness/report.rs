@@ -247,33 +247,13 @@ pub fn results_csv(runs: &[RunRecord]) -> String {
 }
 
 /// The metric a scene is judged by first, and the others of its table
-/// (names of its `metrics.json`; `tests/harness.rs` runs every scene and
-/// checks that it writes each of them).
+/// (names of its `metrics.json`, from the scene registry's
+/// [`crate::scenes::SceneInfo`]; `tests/harness.rs` runs every scene and
+/// checks that it writes each of them). An unknown scene has no table.
 pub fn scene_metrics(scene: &str) -> (&'static str, &'static [&'static str]) {
-    match scene {
-        "tank" => (
-            "pressure_l2_rel",
-            &[
-                "pressure_l2_rel",
-                "pressure_noise_rel",
-                "max_speed",
-                "pressure_linf_rel",
-            ],
-        ),
-        "dam_break" => (
-            "front_rmse_z_shifted",
-            &[
-                "front_rmse_z_shifted",
-                "front_rmse_z",
-                "column_rmse_h_shifted",
-                "column_rmse_h",
-            ],
-        ),
-        "ogee" => (
-            "mass_balance_error",
-            &["mass_balance_error", "wall_pressure_roughness"],
-        ),
-        _ => ("steps", &[]),
+    match crate::scenes::info(scene) {
+        Some(i) => (i.report_metrics[0], i.report_metrics),
+        None => ("steps", &[]),
     }
 }
 
@@ -552,12 +532,10 @@ pub fn write_report(dir: &Path) -> Result<Report, OutputError> {
     }
     md.push_str(&super::convergence::section(
         &runs,
-        &|scene| match scene {
-            // Case B is the design head: the crest pressure there is close to
-            // atmospheric (docs/method.md §9), so |crest_pressure_min| is an
-            // error against the physics, with the mass balance.
-            "ogee" => vec!["mass_balance_error", "crest_pressure_min"],
-            s => scene_metrics(s).1.iter().take(2).copied().collect(),
+        &|scene| {
+            crate::scenes::info(scene)
+                .map(|i| i.convergence_metrics.to_vec())
+                .unwrap_or_default()
         },
         &w,
     )?);
@@ -565,7 +543,10 @@ pub fn write_report(dir: &Path) -> Result<Report, OutputError> {
     if runs.iter().any(|r| r.point.contains_key(STABILITY_AXIS)) {
         md.push_str(&stability_section(&runs, &w)?);
     }
-    if runs.iter().any(|r| r.scene == "ogee") {
+    if runs
+        .iter()
+        .any(|r| r.scene == <crate::scenes::ogee::OgeeConfig as crate::scenes::Scene>::INFO.name)
+    {
         md.push_str(&super::baseline::section(dir, &runs, &w)?);
     }
     w("report.md", &md)?;

@@ -23,9 +23,10 @@ use crate::math::G;
 use crate::operators::GradientForm;
 use crate::particles::Kind;
 use crate::run::{with_types, Monomorphic};
-use crate::scenes::{dam_break, ogee_run, tank, SceneConfig};
+use crate::scenes::{Scene, SceneVisitor};
 use crate::solver::Solver;
 use crate::timing::{self, Phase, PhaseTimes};
+use std::marker::PhantomData;
 
 /// One measured resolution.
 #[derive(Clone, Debug, Serialize)]
@@ -109,18 +110,11 @@ pub fn current_rss_bytes() -> u64 {
         .unwrap_or(0)
 }
 
-/// The configuration at resolution `h_over_l0` (H/l0 for the tank, column
-/// height / l0 for the dam break).
+/// The configuration at resolution `h_over_l0`: H/l0, H the scene's
+/// initial water height ([`Scene::set_resolution`]).
 pub fn at_resolution(cfg: &RunConfig, h_over_l0: f64) -> RunConfig {
     let mut c = cfg.clone();
-    match &mut c.scene {
-        SceneConfig::Tank(t) => t.h_over_l0 = h_over_l0,
-        SceneConfig::DamBreak(d) => d.a_over_l0 = h_over_l0 * d.column_width / d.column_height,
-        // H of the ogee's cost scale is the initial water height P + H0.
-        SceneConfig::Ogee(o) => {
-            o.hd_over_l0 = h_over_l0 * o.hd / (o.p_over_hd * o.hd + o.head_guess())
-        }
-    }
+    c.scene.set_resolution(h_over_l0);
     c
 }
 
@@ -180,21 +174,19 @@ fn measure_with<K: Kernel, Gr: GradientForm>(
     steps: usize,
     rss_start: u64,
 ) -> Point {
-    match &cfg.scene {
-        SceneConfig::Tank(c) => {
-            let s = tank::solver::<K, Gr>(c, &cfg.variant);
-            time_steps(s, cfg, c.depth / c.l0(), warmup, steps, rss_start)
-        }
-        SceneConfig::DamBreak(c) => {
-            let s = dam_break::solver::<K, Gr>(c, &cfg.variant);
-            time_steps(s, cfg, c.column_height / c.l0(), warmup, steps, rss_start)
-        }
-        SceneConfig::Ogee(c) => {
-            let s = ogee_run::solver::<K, Gr>(c, &cfg.variant).solver;
-            let h = c.p_over_hd * c.hd + c.head_guess();
-            time_steps(s, cfg, h / c.l0(), warmup, steps, rss_start)
+    /// The scene's solver, stepped and timed, as [`SceneVisitor`] work.
+    struct Time<'a, K, Gr>(&'a RunConfig, usize, usize, u64, PhantomData<(K, Gr)>);
+    impl<K: Kernel, Gr: GradientForm> SceneVisitor for Time<'_, K, Gr> {
+        type Output = Point;
+        fn visit<S: Scene>(self, c: &S) -> Point {
+            let Time(cfg, warmup, steps, rss_start, _) = self;
+            let s = c.solver::<K, Gr>(&cfg.variant);
+            let h_over_l0 = c.water_height() / c.l0();
+            time_steps(s, cfg, h_over_l0, warmup, steps, rss_start)
         }
     }
+    cfg.scene
+        .visit(Time::<K, Gr>(cfg, warmup, steps, rss_start, PhantomData))
 }
 
 fn time_steps<K: Kernel, Gr: GradientForm, D: Domain>(

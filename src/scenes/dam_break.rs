@@ -22,6 +22,7 @@ use crate::operators::GradientForm;
 use crate::particles::{Kind, Particles};
 use crate::plot;
 use crate::run::{drive, RunContext, RunError, RunOutput};
+use crate::scenes::{Scene, SceneInfo};
 use crate::solver::{Params, Solver, RHO};
 
 /// Scene keys of `benchmarks/dam_break.toml`.
@@ -103,10 +104,6 @@ impl Default for DamBreakConfig {
 }
 
 impl DamBreakConfig {
-    pub fn l0(&self) -> f64 {
-        self.column_width / self.a_over_l0
-    }
-
     /// n^2 = column height / a.
     pub fn n2(&self) -> f64 {
         self.column_height / self.column_width
@@ -121,8 +118,64 @@ impl DamBreakConfig {
     pub fn tau(&self, t: f64) -> f64 {
         t * (G / self.column_width).sqrt()
     }
+}
 
-    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+impl Scene for DamBreakConfig {
+    const INFO: SceneInfo = SceneInfo {
+        name: "dam_break",
+        headline: "front_rmse_z_shifted",
+        resolution_key: "a_over_l0",
+        report_metrics: &[
+            "front_rmse_z_shifted",
+            "front_rmse_z",
+            "column_rmse_h_shifted",
+            "column_rmse_h",
+        ],
+        convergence_metrics: &["front_rmse_z_shifted", "front_rmse_z"],
+        takes_profile: false,
+    };
+    type Domain = BoxDomain;
+
+    fn l0(&self) -> f64 {
+        self.column_width / self.a_over_l0
+    }
+
+    fn water_height(&self) -> f64 {
+        self.column_height
+    }
+
+    fn t_end(&self) -> f64 {
+        self.t_end
+    }
+
+    /// Buchner's runs are judged by their probes against his record.
+    fn headline(&self) -> &'static str {
+        match self.experiment {
+            Experiment::MartinMoyce1952 => Self::INFO.headline,
+            Experiment::Buchner2002 => "probe_reference_rmse",
+        }
+    }
+
+    fn set_resolution(&mut self, h_over_l0: f64) {
+        self.a_over_l0 = h_over_l0 * self.column_width / self.column_height;
+    }
+
+    fn particles_estimate(&self, wall_rows: f64) -> f64 {
+        let l0 = self.l0();
+        let wall = self.tank_length + 2.0 * self.tank_height;
+        self.column_width * self.column_height / (l0 * l0)
+            + wall_rows * (wall / l0 + 2.0 * wall_rows)
+    }
+
+    fn solver<K: Kernel, Gr: GradientForm>(&self, variant: &Variant) -> Solver<K, Gr, BoxDomain> {
+        solver(self, variant)
+    }
+
+    fn run<K: Kernel, Gr: GradientForm>(&self, ctx: RunContext) -> Result<RunOutput, RunError> {
+        run::<K, Gr>(self, ctx)
+    }
+
+    fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         let bad = |key: &str, value: String, allowed: &str| {
             Err(ConfigError::Invalid {
                 origin: origin.into(),
@@ -261,7 +314,9 @@ impl DamBreakConfig {
         }
         Ok(())
     }
+}
 
+impl DamBreakConfig {
     /// Buchner's record fits only his geometry: a column twice as wide as
     /// high, a tank 5.366 H long, each reference probe on the downstream
     /// wall at 0.2 H (within l0/2).
@@ -413,8 +468,8 @@ struct Snapshot {
 }
 
 /// The dam-break solver at t = 0 (particles, domain, limits), as `run`
-/// starts it; benches and the scaling study step it directly.
-pub fn solver<K: Kernel, Gr: GradientForm>(
+/// starts it ([`Scene::solver`]).
+fn solver<K: Kernel, Gr: GradientForm>(
     c: &DamBreakConfig,
     variant: &Variant,
 ) -> Solver<K, Gr, BoxDomain> {
@@ -437,8 +492,8 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
     Solver::new(particles, params, c.domain(nd), limits).with_wall_model(variant.wall)
 }
 
-/// Runs the dam break with kernel `K` and gradient form `Gr`.
-pub fn run<K: Kernel, Gr: GradientForm>(
+/// Runs the dam break with kernel `K` and gradient form `Gr` ([`Scene::run`]).
+fn run<K: Kernel, Gr: GradientForm>(
     c: &DamBreakConfig,
     ctx: RunContext,
 ) -> Result<RunOutput, RunError> {

@@ -12,6 +12,7 @@ use crate::math::G;
 use crate::plot;
 use crate::reference::{self, MM52_COLUMN, MM52_COLUMN_TABLE6, MM52_FRONT, MM52_FRONT_TABLE2};
 use crate::run::RunOutput;
+use crate::scenes::Scene;
 use crate::solver::RHO;
 
 /// Linear interpolation of a monotone-in-x series; `None` outside its range.

@@ -7,11 +7,15 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::ConfigError;
+use super::{Scene, SceneInfo};
+use crate::config::{ConfigError, Variant};
 use crate::curve::{CrestKind, OgeeGeometry};
+use crate::kernel::Kernel;
 use crate::math::G;
-
-pub use super::ogee_run::run;
+use crate::operators::GradientForm;
+use crate::run::{RunContext, RunError, RunOutput};
+use crate::solver::Solver;
+use crate::walls::CurveDomain;
 
 /// Crest shape of the upstream quadrant (docs/method.md §3.6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -103,10 +107,6 @@ impl Default for OgeeConfig {
 }
 
 impl OgeeConfig {
-    pub fn l0(&self) -> f64 {
-        self.hd / self.hd_over_l0
-    }
-
     /// H0: the initial head over the crest (m).
     pub fn head_guess(&self) -> f64 {
         if self.head_guess_over_hd > 0.0 {
@@ -138,8 +138,60 @@ impl OgeeConfig {
             Crest::TwoArc => -0.282 * self.hd,
         }
     }
+}
 
-    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+impl Scene for OgeeConfig {
+    const INFO: SceneInfo = SceneInfo {
+        name: "ogee",
+        headline: "discharge_coefficient",
+        resolution_key: "hd_over_l0",
+        report_metrics: &["mass_balance_error", "wall_pressure_roughness"],
+        // Case B is the design head: the crest pressure there is close to
+        // atmospheric (docs/method.md §9), so |crest_pressure_min| is an
+        // error against the physics, with the mass balance.
+        convergence_metrics: &["mass_balance_error", "crest_pressure_min"],
+        takes_profile: true,
+    };
+    type Domain = CurveDomain;
+
+    fn l0(&self) -> f64 {
+        self.hd / self.hd_over_l0
+    }
+
+    /// P + H0: the reservoir's initial depth.
+    fn water_height(&self) -> f64 {
+        self.p_over_hd * self.hd + self.head_guess()
+    }
+
+    fn t_end(&self) -> f64 {
+        self.t_end
+    }
+
+    fn set_resolution(&mut self, h_over_l0: f64) {
+        self.hd_over_l0 = h_over_l0 * self.hd / self.water_height();
+    }
+
+    /// The reservoir from the inflow to the upstream face at depth P + H0,
+    /// the flow over the crest and face (about H0 deep) to the outflow, the
+    /// floor, face and apron as walls.
+    fn particles_estimate(&self, wall_rows: f64) -> f64 {
+        let l0 = self.l0();
+        let (hd, p, h0) = (self.hd, self.p_over_hd * self.hd, self.head_guess());
+        let upstream = (-self.x_in_over_hd * hd) * (p + h0);
+        let downstream = self.x_out_over_hd * hd * h0;
+        let wall = self.x_out_over_hd * hd - self.x_in_over_hd * hd + 2.0 * p;
+        (upstream + downstream) / (l0 * l0) + wall_rows * (wall / l0 + 2.0 * wall_rows)
+    }
+
+    fn solver<K: Kernel, Gr: GradientForm>(&self, variant: &Variant) -> Solver<K, Gr, CurveDomain> {
+        super::ogee_run::solver(self, variant).solver
+    }
+
+    fn run<K: Kernel, Gr: GradientForm>(&self, ctx: RunContext) -> Result<RunOutput, RunError> {
+        super::ogee_run::run::<K, Gr>(self, ctx)
+    }
+
+    fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         let bad = |key: &str, value: f64, allowed: &str| {
             Err(ConfigError::Invalid {
                 origin: origin.into(),

@@ -19,6 +19,7 @@ use crate::open_boundary::OpenBoundary;
 use crate::operators::GradientForm;
 use crate::particles::{Kind, Particles};
 use crate::run::{drive_until, RunContext, RunError, RunOutput};
+use crate::scenes::Scene;
 use crate::solver::{Params, Solver, RHO};
 use crate::wall_weight::WallWeight;
 use crate::walls::{self, CurveDomain, DensityCheck};
@@ -256,7 +257,7 @@ struct OgeeState {
     last_t: Real,
 }
 
-pub fn run<K: Kernel, Gr: GradientForm>(
+pub(super) fn run<K: Kernel, Gr: GradientForm>(
     c: &OgeeConfig,
     ctx: RunContext,
 ) -> Result<RunOutput, RunError> {

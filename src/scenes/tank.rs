@@ -19,6 +19,7 @@ use crate::particles::{Flag, Kind, Particles};
 use crate::plot::{self, Scatter};
 use crate::ppe::{Assembly, Entry, PpeInputs, Rows, Source};
 use crate::run::{drive, RunContext, RunError, RunOutput};
+use crate::scenes::{Scene, SceneInfo};
 use crate::solver::{Params, Solver, RHO};
 
 /// Scene keys of `benchmarks/tank.toml`.
@@ -69,12 +70,53 @@ impl Default for TankConfig {
     }
 }
 
-impl TankConfig {
-    pub fn l0(&self) -> f64 {
+impl Scene for TankConfig {
+    const INFO: SceneInfo = SceneInfo {
+        name: "tank",
+        headline: "pressure_l2_rel",
+        resolution_key: "h_over_l0",
+        report_metrics: &[
+            "pressure_l2_rel",
+            "pressure_noise_rel",
+            "max_speed",
+            "pressure_linf_rel",
+        ],
+        convergence_metrics: &["pressure_l2_rel", "pressure_noise_rel"],
+        takes_profile: false,
+    };
+    type Domain = BoxDomain;
+
+    fn l0(&self) -> f64 {
         self.depth / self.h_over_l0
     }
 
-    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+    fn water_height(&self) -> f64 {
+        self.depth
+    }
+
+    fn t_end(&self) -> f64 {
+        self.t_end
+    }
+
+    fn set_resolution(&mut self, h_over_l0: f64) {
+        self.h_over_l0 = h_over_l0;
+    }
+
+    fn particles_estimate(&self, wall_rows: f64) -> f64 {
+        let l0 = self.l0();
+        let wall = self.width + 2.0 * self.wall_height;
+        self.width * self.depth / (l0 * l0) + wall_rows * (wall / l0 + 2.0 * wall_rows)
+    }
+
+    fn solver<K: Kernel, Gr: GradientForm>(&self, variant: &Variant) -> Solver<K, Gr, BoxDomain> {
+        solver(self, variant)
+    }
+
+    fn run<K: Kernel, Gr: GradientForm>(&self, ctx: RunContext) -> Result<RunOutput, RunError> {
+        run::<K, Gr>(self, ctx)
+    }
+
+    fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         let bad = |key: &str, value: f64, allowed: &str| {
             Err(ConfigError::Invalid {
                 origin: origin.into(),
@@ -330,8 +372,8 @@ fn measure<K: Kernel, Gr: GradientForm>(s: &Solver<K, Gr, BoxDomain>, c: &TankCo
 }
 
 /// The tank solver at t = 0 (particles, domain, limits), as `run` starts
-/// it; benches and the scaling study step it directly.
-pub fn solver<K: Kernel, Gr: GradientForm>(
+/// it ([`Scene::solver`]).
+fn solver<K: Kernel, Gr: GradientForm>(
     c: &TankConfig,
     variant: &Variant,
 ) -> Solver<K, Gr, BoxDomain> {
@@ -357,8 +399,8 @@ pub fn solver<K: Kernel, Gr: GradientForm>(
     Solver::new(particles, params, domain, limits).with_wall_model(variant.wall)
 }
 
-/// Runs the tank with kernel `K` and gradient form `Gr`.
-pub fn run<K: Kernel, Gr: GradientForm>(
+/// Runs the tank with kernel `K` and gradient form `Gr` ([`Scene::run`]).
+fn run<K: Kernel, Gr: GradientForm>(
     c: &TankConfig,
     ctx: RunContext,
 ) -> Result<RunOutput, RunError> {
