@@ -840,6 +840,19 @@ pub fn split_assignment(assignment: &str) -> Result<(&str, &str), ConfigError> {
     }
 }
 
+impl ConfigError {
+    /// A key whose value is not allowed: `origin` names the file (and
+    /// `--set`), `allowed` says what is.
+    pub fn invalid(origin: &str, key: &str, value: impl std::fmt::Display, allowed: &str) -> Self {
+        ConfigError::Invalid {
+            origin: origin.into(),
+            key: key.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
 impl RunConfig {
     /// Loads the scene file and the optional variant file, applies the
     /// `--set` overrides (each key must name exactly one key of the scene or

@@ -418,6 +418,7 @@ fn every_metric_the_report_names_is_written_by_its_scene() {
     use mpsbench::config::RunConfig;
     use mpsbench::harness::report::scene_metrics;
     use mpsbench::run::{run, RunOptions};
+    let mut covered = std::collections::BTreeSet::new();
     for (file, sets) in [
         ("benchmarks/tank.toml", &["h_over_l0=10", "t_end=0.3"][..]),
         (
@@ -432,6 +433,10 @@ fn every_metric_the_report_names_is_written_by_its_scene() {
             "benchmarks/ogee_b.toml",
             &["hd_over_l0=5", "t_end=0.2", "steady_min_time=0.1"][..],
         ),
+        (
+            "benchmarks/sloshing.toml",
+            &["h_over_l0=10", "t_end=0.3"][..],
+        ),
     ] {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         let cfg = RunConfig::load(Path::new(file), None, &sets).unwrap();
@@ -440,14 +445,22 @@ fn every_metric_the_report_names_is_written_by_its_scene() {
             ..RunOptions::default()
         };
         let m = run(&cfg, opts, &mut |_| {}).unwrap().metrics();
+        covered.insert(cfg.scene.name());
         let (head, table) = scene_metrics(cfg.scene.name());
+        let convergence = cfg.scene.info().convergence_metrics;
         let report: Vec<&str> = if file.ends_with("buchner.toml") {
             Vec::new()
         } else {
-            std::iter::once(head).chain(table.iter().copied()).collect()
+            std::iter::once(head)
+                .chain(table.iter().copied())
+                .chain(convergence.iter().copied())
+                .collect()
         };
         for name in std::iter::once(cfg.scene.headline()).chain(report) {
             assert!(m.contains_key(name), "{file}: no metric `{name}`");
         }
     }
+    let registered: std::collections::BTreeSet<&str> =
+        mpsbench::scenes::SCENES.iter().map(|s| s.name).collect();
+    assert_eq!(covered, registered, "every registered scene is checked");
 }

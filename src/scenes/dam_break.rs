@@ -22,7 +22,7 @@ use crate::operators::GradientForm;
 use crate::particles::{Kind, Particles};
 use crate::plot;
 use crate::run::{drive, RunContext, RunError, RunOutput};
-use crate::scenes::{Scene, SceneInfo};
+use crate::scenes::{particles_of, Scene, SceneInfo};
 use crate::solver::{Params, Solver, RHO};
 
 /// Scene keys of `benchmarks/dam_break.toml`.
@@ -161,10 +161,9 @@ impl Scene for DamBreakConfig {
     }
 
     fn particles_estimate(&self, wall_rows: f64) -> f64 {
-        let l0 = self.l0();
         let wall = self.tank_length + 2.0 * self.tank_height;
-        self.column_width * self.column_height / (l0 * l0)
-            + wall_rows * (wall / l0 + 2.0 * wall_rows)
+        let area = self.column_width * self.column_height;
+        particles_of(area, wall, self.l0(), wall_rows)
     }
 
     fn solver<K: Kernel, Gr: GradientForm>(&self, variant: &Variant) -> Solver<K, Gr, BoxDomain> {
@@ -177,12 +176,7 @@ impl Scene for DamBreakConfig {
 
     fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         let bad = |key: &str, value: String, allowed: &str| {
-            Err(ConfigError::Invalid {
-                origin: origin.into(),
-                key: key.into(),
-                value,
-                allowed: allowed.into(),
-            })
+            Err(ConfigError::invalid(origin, key, value, allowed))
         };
         let pos = |v: f64| v > 0.0 && v.is_finite();
         for (k, v) in [

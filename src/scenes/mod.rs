@@ -13,6 +13,7 @@ pub mod ogee_attachment;
 pub mod ogee_metrics;
 pub mod ogee_run;
 pub mod probes;
+pub mod sloshing;
 pub mod tank;
 
 use serde::{Deserialize, Serialize};
@@ -192,6 +193,15 @@ scene_registry! {
     DamBreak(dam_break::DamBreakConfig),
     /// Flow over a WES ogee spillway with inflow and outflow (docs/method.md §9).
     Ogee(ogee::OgeeConfig),
+    /// Sloshing tank against linear standing-wave theory (docs/method.md §6.8).
+    Sloshing(sloshing::SloshingConfig),
+}
+
+/// The particles of a scene of `fluid_area` (m²) and walls `wall_length`
+/// long (m), `wall_rows` rows along every wall, at spacing `l0`: the
+/// geometric estimate of [`Scene::particles_estimate`].
+pub fn particles_of(fluid_area: f64, wall_length: f64, l0: f64, wall_rows: f64) -> f64 {
+    fluid_area / (l0 * l0) + wall_rows * (wall_length / l0 + 2.0 * wall_rows)
 }
 
 /// The scene of that name.
@@ -258,23 +268,22 @@ impl SceneConfig {
 mod tests {
     use super::*;
 
-    /// The registry's names are the names serde parses: every scene's
-    /// default configuration serialises with `scene = INFO.name`.
+    /// The registry's names are the names serde parses: `scene = NAME`
+    /// alone reads as that scene's defaults, which answer to NAME and
+    /// round-trip through TOML.
     #[test]
     fn registry_names_are_the_file_names() {
-        let defaults = [
-            SceneConfig::Tank(Default::default()),
-            SceneConfig::DamBreak(Default::default()),
-            SceneConfig::Ogee(Default::default()),
-        ];
-        assert_eq!(defaults.len(), SCENES.len());
-        for c in defaults {
-            let t = c.to_table();
-            assert_eq!(t.get("scene").and_then(|v| v.as_str()), Some(c.name()));
-            let back = SceneConfig::from_table(t, Path::new("t.toml")).unwrap();
+        for info in SCENES {
+            let mut t = toml::Table::new();
+            t.insert("scene".into(), toml::Value::String(info.name.into()));
+            let c = SceneConfig::from_table(t, Path::new("t.toml")).unwrap();
+            assert_eq!(c.name(), info.name);
+            c.validate("defaults").unwrap();
+            let back = SceneConfig::from_table(c.to_table(), Path::new("t.toml")).unwrap();
             assert_eq!(back, c);
         }
         let mut names = scene_names();
+        names.sort();
         names.dedup();
         assert_eq!(names.len(), SCENES.len(), "scene names are unique");
     }

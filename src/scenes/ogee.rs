@@ -175,12 +175,11 @@ impl Scene for OgeeConfig {
     /// the flow over the crest and face (about H0 deep) to the outflow, the
     /// floor, face and apron as walls.
     fn particles_estimate(&self, wall_rows: f64) -> f64 {
-        let l0 = self.l0();
         let (hd, p, h0) = (self.hd, self.p_over_hd * self.hd, self.head_guess());
         let upstream = (-self.x_in_over_hd * hd) * (p + h0);
         let downstream = self.x_out_over_hd * hd * h0;
         let wall = self.x_out_over_hd * hd - self.x_in_over_hd * hd + 2.0 * p;
-        (upstream + downstream) / (l0 * l0) + wall_rows * (wall / l0 + 2.0 * wall_rows)
+        super::particles_of(upstream + downstream, wall, self.l0(), wall_rows)
     }
 
     fn solver<K: Kernel, Gr: GradientForm>(&self, variant: &Variant) -> Solver<K, Gr, CurveDomain> {
@@ -193,12 +192,7 @@ impl Scene for OgeeConfig {
 
     fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         let bad = |key: &str, value: f64, allowed: &str| {
-            Err(ConfigError::Invalid {
-                origin: origin.into(),
-                key: key.into(),
-                value: value.to_string(),
-                allowed: allowed.into(),
-            })
+            Err(ConfigError::invalid(origin, key, value, allowed))
         };
         let pos = |v: f64| v > 0.0 && v.is_finite();
         for (k, v, what) in [

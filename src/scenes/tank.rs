@@ -19,7 +19,7 @@ use crate::particles::{Flag, Kind, Particles};
 use crate::plot::{self, Scatter};
 use crate::ppe::{Assembly, Entry, PpeInputs, Rows, Source};
 use crate::run::{drive, RunContext, RunError, RunOutput};
-use crate::scenes::{Scene, SceneInfo};
+use crate::scenes::{particles_of, Scene, SceneInfo};
 use crate::solver::{Params, Solver, RHO};
 
 /// Scene keys of `benchmarks/tank.toml`.
@@ -103,9 +103,8 @@ impl Scene for TankConfig {
     }
 
     fn particles_estimate(&self, wall_rows: f64) -> f64 {
-        let l0 = self.l0();
         let wall = self.width + 2.0 * self.wall_height;
-        self.width * self.depth / (l0 * l0) + wall_rows * (wall / l0 + 2.0 * wall_rows)
+        particles_of(self.width * self.depth, wall, self.l0(), wall_rows)
     }
 
     fn solver<K: Kernel, Gr: GradientForm>(&self, variant: &Variant) -> Solver<K, Gr, BoxDomain> {
@@ -118,12 +117,7 @@ impl Scene for TankConfig {
 
     fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         let bad = |key: &str, value: f64, allowed: &str| {
-            Err(ConfigError::Invalid {
-                origin: origin.into(),
-                key: key.into(),
-                value: value.to_string(),
-                allowed: allowed.into(),
-            })
+            Err(ConfigError::invalid(origin, key, value, allowed))
         };
         if !(self.width > 0.0 && self.width.is_finite()) {
             return bad("width", self.width, "allowed: width > 0 (m)");
