@@ -178,6 +178,16 @@ impl RunOutput {
     }
 }
 
+/// A scene's typed metrics as the map `metrics.json` holds: the struct's
+/// fields by name, `None` as null (non-finite numbers too, as JSON has
+/// none).
+pub fn metric_map(metrics: &impl Serialize) -> Map<String, Value> {
+    match serde_json::to_value(metrics) {
+        Ok(Value::Object(m)) => m,
+        _ => Map::new(),
+    }
+}
+
 /// A number to four decimals, a map of numbers (one per probe) as
 /// `NAME v, NAME v`, anything else as n/a.
 fn headline_value(v: &Value) -> String {

@@ -10,7 +10,6 @@
 //! (docs/architecture.md): this file and one line of the registry.
 
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Map};
 
 use crate::boundary::{dummy_layers, BoxDomain};
 use crate::config::{ConfigError, Variant, WallKind};
@@ -20,7 +19,7 @@ use crate::math::{Real, G};
 use crate::operators::GradientForm;
 use crate::particles::{Kind, Particles};
 use crate::plot;
-use crate::run::{drive, RunContext, RunError, RunOutput};
+use crate::run::{drive, metric_map, RunContext, RunError, RunOutput};
 use crate::scenes::{particles_of, Scene, SceneInfo};
 use crate::solver::{Params, Solver, RHO};
 
@@ -197,31 +196,40 @@ impl Scene for SloshingConfig {
         };
         let swing = Swing::of(&series);
         let exact = self.period_exact();
-        let mut m = Map::new();
-        m.insert("period_exact".into(), json!(exact));
-        m.insert("period".into(), json!(swing.period));
-        m.insert(
-            "period_rel_err".into(),
-            json!(swing.period.map(|p| p / exact - 1.0)),
-        );
-        m.insert(
-            "half_periods".into(),
-            json!(swing.crossings.saturating_sub(1)),
-        );
-        m.insert("amplitude_initial".into(), json!(a0));
-        m.insert(
-            "amplitude_last_rel".into(),
-            json!(swing.last_extreme.map(|e| e / a0)),
-        );
-        m.insert(
-            "ka".into(),
-            json!(self.k() * self.amplitude_over_depth * self.depth),
-        );
-        out.scene_metrics = m;
+        let metrics = SloshingMetrics {
+            period_exact: exact,
+            period: swing.period,
+            period_rel_err: swing.period.map(|p| p / exact - 1.0),
+            half_periods: swing.crossings.saturating_sub(1),
+            amplitude_initial: a0,
+            amplitude_last_rel: swing.last_extreme.map(|e| e / a0),
+            ka: self.k() * self.amplitude_over_depth * self.depth,
+        };
+        out.scene_metrics = metric_map(&metrics);
         out.figures
             .push(("eta1.svg".into(), figure(self, a0, &series)));
         Ok(out)
     }
+}
+
+/// The scene's metrics (docs/method.md §6.8); `None` (null) where eta1
+/// crossed zero fewer than twice.
+#[derive(Serialize)]
+struct SloshingMetrics {
+    /// Linear theory's 2 pi / omega (s).
+    period_exact: f64,
+    /// Twice the mean spacing of eta1's zero crossings (s).
+    period: Option<f64>,
+    /// period / period_exact - 1 (the headline).
+    period_rel_err: Option<f64>,
+    /// Half-periods between the first and the last crossing.
+    half_periods: usize,
+    /// eta1 at t = 0 (m), the lattice's version of a.
+    amplitude_initial: f64,
+    /// The largest |eta1| between the last two crossings over eta1(0).
+    amplitude_last_rel: Option<f64>,
+    /// k a, the wave's steepness (linear theory wants k a << 1).
+    ka: f64,
 }
 
 /// The fluid on the lattice ((i + 1/2) l0, (j + 1/2) l0) below y_s(x) = h +

@@ -3,7 +3,6 @@
 //! it the first accuracy and noise check of every variant.
 
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Map, Value};
 
 use crate::boundary::{dummy_layers, BoxDomain};
 use crate::config::ConfigError;
@@ -436,72 +435,80 @@ fn run<K: Kernel, Gr: GradientForm>(
             vec![m.surface, m.probe, m.l2, m.noise, s.last.density_drift]
         },
     )?;
-    let k = acc.samples.max(1) as f64;
-    let avg = |v: f64| {
-        if acc.samples > 0 {
-            json!(v / k)
-        } else {
-            Value::Null
-        }
-    };
-    let probe_mean = acc.probe.iter().sum::<f64>() / acc.probe.len().max(1) as f64;
-    let probe_std = (acc
-        .probe
-        .iter()
-        .map(|v| (v - probe_mean).powi(2))
-        .sum::<f64>()
-        / acc.probe.len().max(1) as f64)
-        .sqrt();
-    let mut m = Map::new();
-    m.insert("pressure_l2_rel".into(), avg(acc.l2));
-    m.insert("pressure_l2_rel_surface_half_l0".into(), avg(acc.l2_half));
-    m.insert("pressure_linf_rel".into(), avg(acc.linf));
-    m.insert("pressure_noise_rel".into(), avg(acc.noise));
-    m.insert("wall_pressure_l2_rel".into(), avg(acc.wall_l2));
-    m.insert("max_speed".into(), avg(acc.max_speed));
-    m.insert("rms_speed".into(), avg(acc.rms_speed));
-    m.insert("surface_drift_rel".into(), avg(acc.surface_drift));
-    m.insert("density_drift".into(), avg(acc.density_drift));
-    m.insert("side_wall_force_rel_err".into(), avg(acc.side_force));
-    m.insert(
-        "probe_bottom_mean_rel".into(),
-        if acc.samples > 0 {
-            json!(probe_mean / (RHO * G * c.depth))
-        } else {
-            Value::Null
-        },
-    );
-    m.insert(
-        "probe_bottom_std_rel".into(),
-        if acc.samples > 0 {
-            json!(probe_std / (RHO * G * c.depth))
-        } else {
-            Value::Null
-        },
-    );
-    if c.acceleration != 0.0 {
-        // The tilt against its exact value -a/g (§6.1): the slope of the
-        // column tops averaged over the window, relative.
-        let exact = -c.acceleration / G;
-        m.insert("surface_slope".into(), avg(acc.slope));
-        m.insert("surface_slope_exact".into(), json!(exact));
-        m.insert(
-            "surface_slope_rel_err".into(),
-            if acc.samples > 0 {
-                json!(acc.slope / k / exact - 1.0)
-            } else {
-                Value::Null
-            },
-        );
-    }
-    m.insert("averaging_window_s".into(), json!([t_avg, c.t_end]));
-    m.insert("averaging_samples".into(), json!(acc.samples));
-    out.scene_metrics = m;
+    out.scene_metrics = crate::run::metric_map(&TankMetrics::of(&acc, c, t_avg));
     out.figures
         .push(("pressure_vs_depth.svg".into(), pressure_figure(&solver, c)));
     out.figures
         .push(("drift.svg".into(), drift_figure(&out, c)));
     Ok(out)
+}
+
+/// The tank's metrics (docs/method.md §6.1), averaged over the second half
+/// of the run; `None` (null in `metrics.json`) when no sample fell there.
+/// Pressures are relative to rho g H.
+#[derive(Serialize)]
+struct TankMetrics {
+    pressure_l2_rel: Option<f64>,
+    /// Against the surface raised by l0/2 (the physical one).
+    pressure_l2_rel_surface_half_l0: Option<f64>,
+    pressure_linf_rel: Option<f64>,
+    pressure_noise_rel: Option<f64>,
+    wall_pressure_l2_rel: Option<f64>,
+    max_speed: Option<f64>,
+    rms_speed: Option<f64>,
+    surface_drift_rel: Option<f64>,
+    density_drift: Option<f64>,
+    side_wall_force_rel_err: Option<f64>,
+    probe_bottom_mean_rel: Option<f64>,
+    probe_bottom_std_rel: Option<f64>,
+    /// The accelerated tank's tilt and its exact -a/g (absent when still).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    surface_slope: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    surface_slope_exact: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    surface_slope_rel_err: Option<f64>,
+    averaging_window_s: [f64; 2],
+    averaging_samples: usize,
+}
+
+impl TankMetrics {
+    fn of(acc: &Accum, c: &TankConfig, t_avg: f64) -> Self {
+        let k = acc.samples.max(1) as f64;
+        let some = acc.samples > 0;
+        let avg = |v: f64| some.then_some(v / k);
+        let n = acc.probe.len().max(1) as f64;
+        let probe_mean = acc.probe.iter().sum::<f64>() / n;
+        let probe_var = acc
+            .probe
+            .iter()
+            .map(|v| (v - probe_mean).powi(2))
+            .sum::<f64>()
+            / n;
+        let rgh = RHO * G * c.depth;
+        // The tilt against its exact value -a/g (§6.1): the slope of the
+        // column tops averaged over the window, relative.
+        let exact = (c.acceleration != 0.0).then_some(-c.acceleration / G);
+        TankMetrics {
+            pressure_l2_rel: avg(acc.l2),
+            pressure_l2_rel_surface_half_l0: avg(acc.l2_half),
+            pressure_linf_rel: avg(acc.linf),
+            pressure_noise_rel: avg(acc.noise),
+            wall_pressure_l2_rel: avg(acc.wall_l2),
+            max_speed: avg(acc.max_speed),
+            rms_speed: avg(acc.rms_speed),
+            surface_drift_rel: avg(acc.surface_drift),
+            density_drift: avg(acc.density_drift),
+            side_wall_force_rel_err: avg(acc.side_force),
+            probe_bottom_mean_rel: some.then_some(probe_mean / rgh),
+            probe_bottom_std_rel: some.then_some(probe_var.sqrt() / rgh),
+            surface_slope: exact.and(avg(acc.slope)),
+            surface_slope_exact: exact,
+            surface_slope_rel_err: exact.and_then(|e| avg(acc.slope).map(|s| s / e - 1.0)),
+            averaging_window_s: [t_avg, c.t_end],
+            averaging_samples: acc.samples,
+        }
+    }
 }
 
 /// The long-run drift: surface height change / H, <n/n0> - 1 and the
