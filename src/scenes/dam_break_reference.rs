@@ -92,6 +92,25 @@ pub fn series_error(
     }
 }
 
+/// The dam break's errors against Martin & Moyce (§6.2): RMS differences
+/// of the front Z(T) and the column H(tau) from the reference tables, raw
+/// and after the best time shift, the shift, and the reference abscissae
+/// used; `None` (null) where no reference point could be compared.
+#[derive(serde::Serialize)]
+struct MartinMoyceMetrics<'a> {
+    front_rmse_z: Option<f64>,
+    front_rmse_z_shifted: Option<f64>,
+    front_shift_t: Option<f64>,
+    front_points_used_t: &'a [f64],
+    column_rmse_h: Option<f64>,
+    column_rmse_h_shifted: Option<f64>,
+    column_shift_tau: Option<f64>,
+    column_points_used_tau: &'a [f64],
+    /// The reference tables' names in `reference_data/`.
+    reference_front: &'static str,
+    reference_column: &'static str,
+}
+
 /// The front and column against Martin & Moyce (1952), n^2 = 2 (§6.2):
 /// errors raw and time-shifted, and their figures.
 pub(crate) fn martin_moyce(
@@ -110,17 +129,19 @@ pub(crate) fn martin_moyce(
     // downstream wall (within one spacing) and the reference lies inside the tank.
     let fe = series_error(front, &ref_front, |_, z| z < z_wall - l0 / c.column_width);
     let ce = series_error(column, &ref_column, |_, _| true);
-    let m = &mut out.scene_metrics;
-    m.insert("front_rmse_z".into(), json!(fe.rmse));
-    m.insert("front_rmse_z_shifted".into(), json!(fe.rmse_shifted));
-    m.insert("front_shift_t".into(), json!(fe.shift));
-    m.insert("front_points_used_t".into(), json!(fe.points_used));
-    m.insert("column_rmse_h".into(), json!(ce.rmse));
-    m.insert("column_rmse_h_shifted".into(), json!(ce.rmse_shifted));
-    m.insert("column_shift_tau".into(), json!(ce.shift));
-    m.insert("column_points_used_tau".into(), json!(ce.points_used));
-    m.insert("reference_front".into(), json!(MM52_FRONT_TABLE2));
-    m.insert("reference_column".into(), json!(MM52_COLUMN_TABLE6));
+    let metrics = MartinMoyceMetrics {
+        front_rmse_z: fe.rmse,
+        front_rmse_z_shifted: fe.rmse_shifted,
+        front_shift_t: fe.shift,
+        front_points_used_t: &fe.points_used,
+        column_rmse_h: ce.rmse,
+        column_rmse_h_shifted: ce.rmse_shifted,
+        column_shift_tau: ce.shift,
+        column_points_used_tau: &ce.points_used,
+        reference_front: MM52_FRONT_TABLE2,
+        reference_column: MM52_COLUMN_TABLE6,
+    };
+    out.scene_metrics.extend(crate::run::metric_map(&metrics));
     out.figures.push((
         "front.svg".into(),
         series_figure(
