@@ -8,27 +8,37 @@ use mpsbench::run::{run, RunOptions};
 use mpsbench::scenes::sloshing::Swing;
 
 /// On a sampled a cos(2 pi t / T) e^{-t/tau}, the zero crossings give T
-/// back to the interpolation error of 5 ms samples (the crossings of a
-/// cosine are where it is most nearly linear), and the last extreme is the
-/// envelope there.
+/// back to the interpolation error of 5 ms samples, and the last extreme
+/// is the envelope there; with a flicker of +-4 % of a on every other
+/// sample (column tops jumping a row), the crossings still count once each
+/// and the period moves by less than 0.5 %.
 #[test]
 fn swing_reads_period_and_decay_off_a_damped_cosine() {
     let (t_period, tau) = (1.2, 3.0);
-    let series: Vec<(f64, f64)> = (0..=600)
-        .map(|i| {
-            let t = i as f64 * 0.005;
-            let e = (2.0 * std::f64::consts::PI * t / t_period).cos() * (-t / tau).exp();
-            (t, 0.05 * e)
-        })
-        .collect();
-    let s = Swing::of(&series);
+    let series = |flicker: f64| -> Vec<(f64, f64)> {
+        (0..=600)
+            .map(|i| {
+                let t = i as f64 * 0.005;
+                let e = (2.0 * std::f64::consts::PI * t / t_period).cos() * (-t / tau).exp();
+                let jitter = if i % 2 == 1 { flicker } else { 0.0 };
+                (t, 0.05 * (e + jitter))
+            })
+            .collect()
+    };
+    let s = Swing::of(&series(0.0));
     assert_eq!(s.crossings, 5, "{s:?}");
     // Damping shifts the crossings of cos x e^{-t/tau} by arctan(T / (2 pi
     // tau)) / omega each, the same for all, so the spacing stays T / 2.
-    assert!((s.period.unwrap() / t_period - 1.0).abs() < 1e-4, "{s:?}");
+    assert!((s.period.unwrap() / t_period - 1.0).abs() < 1e-3, "{s:?}");
     // The extreme between the crossings at 2.1 and 2.7 s sits near t = 2.4.
     let env = 0.05 * (-2.4f64 / tau).exp();
     assert!((s.last_extreme.unwrap() / env - 1.0).abs() < 0.02, "{s:?}");
+    let noisy = Swing::of(&series(0.04));
+    assert_eq!(noisy.crossings, 5, "{noisy:?}");
+    assert!(
+        (noisy.period.unwrap() / t_period - 1.0).abs() < 5e-3,
+        "{noisy:?}"
+    );
 }
 
 fn period_error(h_over_l0: f64) -> (f64, f64) {
@@ -52,7 +62,7 @@ fn period_error(h_over_l0: f64) -> (f64, f64) {
 
 /// The first mode swings with linear theory's period, nearer it at the
 /// finer resolution. Measured at this commit (one thread): -5.5 % at
-/// h/l0 = 20 and -2.7 % at 30 (-2.2 % at 40, not run here), so the bounds
+/// h/l0 = 20 and -2.7 % at 30 (-2.3 % at 40, not run here), so the bounds
 /// are the convergence itself and 4 % at 30, which a wrong dispersion
 /// relation (the shallow-water omega = k sqrt(g h) is 24 % off here), a
 /// wrong mode or a wrong g would break. The swing keeps 38-47 % of its

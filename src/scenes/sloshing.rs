@@ -296,9 +296,15 @@ fn mode_amplitude(p: &Particles, c: &SloshingConfig) -> Real {
     project(&column_tops(p, c), c)
 }
 
-/// The swing read off eta1(t): its zero crossings (linear interpolation
-/// between samples), the period from the first to the last crossing, and
-/// the largest |eta1| between the last two crossings.
+/// The swing read off eta1(t): its zero crossings, the period from the
+/// first crossing to the last, and the largest |eta1| between the last two.
+///
+/// Column tops flicker by a fraction of l0, so eta1 may cross zero several
+/// times within a few steps; a crossing counts once the signal has gone
+/// from beyond `band` on one side to beyond it on the other, and its time
+/// is the zero of the least-squares line through the samples in between
+/// (near a zero a cosine is nearly straight, and the flicker averages out).
+/// `band` is a tenth of |eta1| at the first sample.
 #[derive(Debug, PartialEq)]
 pub struct Swing {
     pub crossings: usize,
@@ -308,13 +314,24 @@ pub struct Swing {
 
 impl Swing {
     pub fn of(series: &[(f64, f64)]) -> Swing {
-        // (index of the sample before the crossing, time of the crossing)
+        let band = 0.1 * series.first().map_or(0.0, |s| s.1.abs());
+        // (index of the first sample past the band, time of the crossing)
         let mut at: Vec<(usize, f64)> = Vec::new();
-        for (i, w) in series.windows(2).enumerate() {
-            let ((t0, e0), (t1, e1)) = (w[0], w[1]);
-            if e0.is_finite() && e1.is_finite() && e0 != 0.0 && (e0 < 0.0) != (e1 < 0.0) {
-                at.push((i, t0 + (t1 - t0) * e0 / (e0 - e1)));
+        // The last sample beyond the band, and on which side.
+        let mut last_out: Option<(usize, bool)> = None;
+        for (i, &(_, e)) in series.iter().enumerate() {
+            if !e.is_finite() || e.abs() <= band {
+                continue;
             }
+            let side = e > 0.0;
+            if let Some((k, was)) = last_out {
+                if was != side {
+                    if let Some(t) = zero_of_line(&series[k..=i]) {
+                        at.push((i, t));
+                    }
+                }
+            }
+            last_out = Some((i, side));
         }
         let n = at.len();
         let period = (n >= 2).then(|| 2.0 * (at[n - 1].1 - at[0].1) / (n - 1) as f64);
@@ -330,6 +347,20 @@ impl Swing {
             last_extreme,
         }
     }
+}
+
+/// The t where the least-squares line through `points` is zero (`None`
+/// when the line is flat).
+fn zero_of_line(points: &[(f64, f64)]) -> Option<f64> {
+    let n = points.len() as f64;
+    let (mt, me) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let (ste, stt) = points.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mt) * (p.1 - me), b + (p.0 - mt) * (p.0 - mt))
+    });
+    let slope = ste / stt;
+    (slope.is_finite() && slope != 0.0).then(|| mt - me / slope)
 }
 
 /// eta1 / a0 against t / T_exact, over the linear cos(omega t).
