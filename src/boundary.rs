@@ -1,7 +1,17 @@
 //! Boundaries: the domain trait (signed distance, bounds, the wall faces
 //! the wall-weight treatment reads), the staircase lattice walls of
 //! docs/method.md §3.2 (BC-A) and the open-top box of the tank and the dam
-//! break. The curve-conforming walls of §3.5 are in `walls`.
+//! break. Beside it, in the order a wall is made and used: `curve` (the
+//! boundary curves: segments, arcs, the ogee), `walls` (curve-conforming
+//! wall layers, §3.5), `wall_weight` (BC-C's tables), `wall_contact`
+//! (BC-C's faces and terms every step) and `open_boundary` (inflow and
+//! outflow, §4).
+
+pub mod curve;
+pub mod open_boundary;
+pub mod wall_contact;
+pub mod wall_weight;
+pub mod walls;
 
 use crate::math::{Real, Vec2, G, RHO};
 use crate::particles::{Kind, Particles};

@@ -10,6 +10,9 @@
 
 use std::marker::PhantomData;
 
+use crate::boundary::open_boundary::OpenBoundary;
+use crate::boundary::wall_contact::WallContact;
+use crate::boundary::wall_weight::WallWeight;
 use crate::boundary::Domain;
 use crate::config::{
     Collision, DummyPressure, InflowPressure, LaplacianKind, NegativePressure, PHat, PressureKind,
@@ -19,13 +22,10 @@ use crate::diagnostics::{Checks, Divergence, Guard, Limits, Proximity};
 use crate::kernel::{Kernel, Radii};
 use crate::math::{norm, norm2, scale, sub, Real, Vec2, G};
 use crate::neighbors::{CellList, NeighborList};
-use crate::open_boundary::OpenBoundary;
 use crate::operators::{self, Centripetal, Geometry, GradientForm, DIM};
 use crate::particles::{Flag, Kind, Particles, PermuteScratch};
 use crate::ppe::{Assembly, LinearSolver, PpeInputs, SolveStats, Source};
 use crate::timing::{Lap, Phase, PhaseTimes};
-use crate::wall_contact::WallContact;
-use crate::wall_weight::WallWeight;
 use rayon::prelude::*;
 
 pub use crate::math::RHO;

@@ -4,7 +4,9 @@
 
 use std::f64::consts::PI;
 
-use mpsbench::curve::{CrestKind, Curve, LayerPoint, OgeeGeometry, PhiGrid, PowerLaw, Segment};
+use mpsbench::boundary::curve::{
+    CrestKind, Curve, LayerPoint, OgeeGeometry, PhiGrid, PowerLaw, Segment,
+};
 use mpsbench::math::{dot, norm, sub, Real, Vec2};
 use proptest::prelude::*;
 

@@ -1,16 +1,16 @@
 //! Issue 5: wall layers along curves, inflow/outflow, and a short ogee run
 //! through the whole pipeline.
 
+use mpsbench::boundary::curve::{Curve, PhiGrid, Segment};
+use mpsbench::boundary::open_boundary::OpenBoundary;
 use mpsbench::boundary::staircase;
+use mpsbench::boundary::wall_weight::WallWeight;
+use mpsbench::boundary::walls::{self, CurveDomain, DensityCheck};
 use mpsbench::config::RunConfig;
-use mpsbench::curve::{Curve, PhiGrid, Segment};
 use mpsbench::kernel::{Kernel, Radii, Wendland};
 use mpsbench::math::{norm, sub, Real, Vec2};
-use mpsbench::open_boundary::OpenBoundary;
 use mpsbench::particles::{Kind, Particles};
 use mpsbench::run::{run, RunOptions};
-use mpsbench::wall_weight::WallWeight;
-use mpsbench::walls::{self, CurveDomain, DensityCheck};
 use std::f64::consts::PI;
 
 const L0: Real = 1.0;

@@ -8,14 +8,14 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Scene, SceneInfo};
+use crate::boundary::curve::{CrestKind, OgeeGeometry};
+use crate::boundary::walls::CurveDomain;
 use crate::config::{ConfigError, Variant};
-use crate::curve::{CrestKind, OgeeGeometry};
 use crate::kernel::Kernel;
 use crate::math::G;
 use crate::operators::GradientForm;
 use crate::run::{RunContext, RunError, RunOutput};
 use crate::solver::Solver;
-use crate::walls::CurveDomain;
 
 /// Crest shape of the upstream quadrant (docs/method.md §3.6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -30,7 +30,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::curve::Curve;
+use crate::boundary::curve::Curve;
 use crate::math::{dot, sub, Real, Vec2};
 use crate::particles::Kind;
 
@@ -199,7 +199,7 @@ pub fn pressure_min(series: &[(Real, Real)], x0: Real, x1: Real) -> Option<(Real
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curve::Segment;
+    use crate::boundary::curve::Segment;
 
     /// A flat wall y = 0 from x = 0 to 10 (fluid above) and a sheet of
     /// fluid rows starting at height `gap` above it, with one row lifted

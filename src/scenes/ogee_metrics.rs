@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::ogee::{Crest, OgeeConfig};
-use crate::curve::Curve;
+use crate::boundary::curve::Curve;
 use crate::math::{norm, Real, G};
 use crate::particles::{Kind, Particles};
 use crate::plot;

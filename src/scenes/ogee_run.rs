@@ -9,20 +9,20 @@ use super::dam_break::main_cluster;
 use super::ogee::OgeeConfig;
 use super::ogee_attachment::{self as oa, GapStations};
 use super::ogee_metrics::{self as om, Profile, Steady, WallStations};
+use crate::boundary::curve::PhiGrid;
+use crate::boundary::open_boundary::OpenBoundary;
+use crate::boundary::wall_weight::WallWeight;
+use crate::boundary::walls::{self, CurveDomain, DensityCheck};
 use crate::boundary::{dummy_layers, staircase, Domain};
 use crate::config::{Variant, WallKind};
-use crate::curve::PhiGrid;
 use crate::diagnostics::Limits;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec2, G};
-use crate::open_boundary::OpenBoundary;
 use crate::operators::GradientForm;
 use crate::particles::{Kind, Particles};
 use crate::run::{drive_until, RunContext, RunError, RunOutput};
 use crate::scenes::Scene;
 use crate::solver::{Params, Solver, RHO};
-use crate::wall_weight::WallWeight;
-use crate::walls::{self, CurveDomain, DensityCheck};
 
 /// Everything the builder makes.
 pub struct OgeeSetup {
@@ -150,14 +150,14 @@ pub fn build<K: Kernel>(c: &OgeeConfig, wall: WallKind, params: &Params) -> Ogee
 /// there, moving along the wall at q / h.
 fn add_sheet(
     c: &OgeeConfig,
-    curve: &crate::curve::Curve,
+    curve: &crate::boundary::curve::Curve,
     level: Real,
     x_end: Real,
     p: &mut Particles,
 ) {
     let l0 = c.l0();
     // The fluid already there near the crest, and the sheet as it grows.
-    let mut taken = crate::walls::PointSet::new(l0);
+    let mut taken = crate::boundary::walls::PointSet::new(l0);
     for (r, k) in p.pos.iter().zip(&p.kind) {
         if *k == Kind::Fluid && r[0] > -4.0 * l0 {
             taken.insert(*r);

@@ -1,12 +1,12 @@
 //! Free-surface flags (docs/method.md §3.1) on n*.
 
 use super::Params;
+use crate::boundary::wall_contact::WallContact;
 use crate::config::SurfaceRule;
 use crate::kernel::Kernel;
 use crate::math::{norm, norm2, sub, Real};
 use crate::operators::Geometry;
 use crate::particles::{Flag, Kind};
-use crate::wall_contact::WallContact;
 use rayon::prelude::*;
 
 /// The number density n*_i = sum_j w(r_ij) over all neighbours within re_n

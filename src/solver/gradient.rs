@@ -1,13 +1,13 @@
 //! The pressure-gradient correction terms (docs/method.md §1.3, §3.3, §3.5).
 
 use super::{Params, RHO};
+use crate::boundary::wall_contact::WallContact;
 use crate::config::{DummyPressure, PHat};
 use crate::diagnostics::Proximity;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec2};
 use crate::operators::{self, Centripetal, DummyGradient, Geometry, GradientForm, PHatRule, DIM};
 use crate::particles::{Flag, Kind};
-use crate::wall_contact::WallContact;
 use rayon::prelude::*;
 
 /// What the walls add to [`pressure_gradient`]: the BC-C wall-weight part

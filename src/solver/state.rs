@@ -15,12 +15,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Solver, StepStats};
+use crate::boundary::open_boundary::OpenState;
 use crate::boundary::Domain;
 use crate::diagnostics::Guard;
 use crate::kernel::Kernel;
 use crate::math::{Real, Vec2};
 use crate::neighbors::NeighborList;
-use crate::open_boundary::OpenState;
 use crate::operators::GradientForm;
 use crate::particles::Particles;
 

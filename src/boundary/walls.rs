@@ -15,12 +15,12 @@
 
 use std::collections::HashMap;
 
+use crate::boundary::curve::{Curve, PhiGrid};
+use crate::boundary::wall_weight::WallWeight;
 use crate::boundary::Domain;
-use crate::curve::{Curve, PhiGrid};
 use crate::kernel::{Kernel, Radii};
 use crate::math::{norm2, sub, Real, Vec2};
 use crate::particles::{Kind, Particles};
-use crate::wall_weight::WallWeight;
 
 /// A domain bounded by one composite curve, with its signed distance cached
 /// on a background grid (§3.6).

@@ -14,7 +14,7 @@
 //! s > L, and [`Curve::closest`] may return such an s.
 //!
 //! ```
-//! use mpsbench::curve::{Curve, Segment};
+//! use mpsbench::boundary::curve::{Curve, Segment};
 //! let floor = Curve::new(vec![Segment::Line { a: [0.0, 0.0], b: [1.0, 0.0] }]).unwrap();
 //! assert!((floor.phi([0.5, 0.25]) - 0.25).abs() < 1e-15); // fluid above
 //! ```

@@ -21,10 +21,10 @@
 
 use rayon::prelude::*;
 
+use crate::boundary::wall_weight::WallWeight;
 use crate::boundary::Domain;
 use crate::math::{dot, Real, Vec2};
 use crate::particles::{Kind, Particles};
-use crate::wall_weight::WallWeight;
 
 /// Tables plus the per-particle wall distance and normal of this step.
 pub struct WallContact {
