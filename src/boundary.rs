@@ -3,13 +3,15 @@
 //! docs/method.md §3.2 (BC-A) and the open-top box of the tank and the dam
 //! break. Beside it, in the order a wall is made and used: `curve` (the
 //! boundary curves: segments, arcs, the ogee), `walls` (curve-conforming
-//! wall layers, §3.5), `wall_weight` (BC-C's tables), `wall_contact`
-//! (BC-C's faces and terms every step) and `open_boundary` (inflow and
+//! wall layers, §3.5), `wall_weight` (BC-C's tables), `wall_model` (what
+//! a treatment adds to a step, as a type), `wall_contact` (BC-C's faces
+//! and terms every step) and `open_boundary` (inflow and
 //! outflow, §4).
 
 pub mod curve;
 pub mod open_boundary;
 pub mod wall_contact;
+pub mod wall_model;
 pub mod wall_weight;
 pub mod walls;
 

@@ -12,6 +12,7 @@ use std::marker::PhantomData;
 
 use crate::boundary::open_boundary::OpenBoundary;
 use crate::boundary::wall_contact::WallContact;
+use crate::boundary::wall_model::ParticleWalls;
 use crate::boundary::wall_weight::WallWeight;
 use crate::boundary::Domain;
 use crate::config::{
@@ -638,10 +639,6 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
             near: &mut self.near,
             interior: &mut self.interior,
         };
-        let walls = WallTerms {
-            contact: self.wall_contact.as_ref(),
-            centripetal: &self.frame,
-        };
         let field = if G::SHIFTED {
             // CMPS: the gradient of Q = P - P̂ with Toyoda's pair factor.
             self.shifted.resize(p.len(), 0.0);
@@ -657,7 +654,23 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         } else {
             &p.pressure
         };
-        pressure_gradient::<K, G>(geo, field, &self.params, g, walls, &mut self.acc, prox);
+        let (prm, frame, out) = (&self.params, &self.frame, &mut self.acc);
+        match self.wall_contact.as_ref() {
+            Some(wc) => {
+                let walls = WallTerms {
+                    contact: wc,
+                    centripetal: frame,
+                };
+                pressure_gradient::<K, G, _>(geo, field, prm, g, walls, out, prox)
+            }
+            None => {
+                let walls = WallTerms {
+                    contact: &ParticleWalls,
+                    centripetal: frame,
+                };
+                pressure_gradient::<K, G, _>(geo, field, prm, g, walls, out, prox)
+            }
+        }
     }
 
     /// Neighbour lists at the current positions (timed as neighbours), the
@@ -682,8 +695,11 @@ impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
         if let Some(wc) = &mut self.wall_contact {
             wc.update(&self.domain, p, prm.l0, g);
         }
-        let wall = self.wall_contact.as_ref();
-        density_and_flags::<K>(geo, prm, wall, &mut p.n, &mut p.flag);
+        // The one match on the wall treatment (docs/architecture.md).
+        match self.wall_contact.as_ref() {
+            Some(wc) => density_and_flags::<K, _>(geo, prm, wc, &mut p.n, &mut p.flag),
+            None => density_and_flags::<K, _>(geo, prm, &ParticleWalls, &mut p.n, &mut p.flag),
+        }
         if matches!(prm.surface, SurfaceRule::WetWalls | SurfaceRule::WallGap) {
             wet_walls(geo, prm.radii.n.re, &mut p.flag, &mut self.wet);
         }

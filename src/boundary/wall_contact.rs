@@ -21,6 +21,7 @@
 
 use rayon::prelude::*;
 
+use crate::boundary::wall_model::WallModel;
 use crate::boundary::wall_weight::WallWeight;
 use crate::boundary::Domain;
 use crate::math::{dot, Real, Vec2};
@@ -107,36 +108,6 @@ impl WallContact {
             });
     }
 
-    /// Z_n(delta_i), the missing wall's part of n_i (0 away from the wall).
-    pub fn density_term(&self, i: usize) -> Real {
-        let d = self.delta[i];
-        if d.is_finite() {
-            self.tables.z_n(d) + self.n_extra[i]
-        } else {
-            0.0
-        }
-    }
-
-    /// The missing-wall part of <grad P>_i (before the d/n0 factor):
-    /// [pair Z_G1 + rho (g·n̂) Z_G2] n̂, `pair` = f(P_i, P_i, P̂_i), summed
-    /// over the faces.
-    #[inline]
-    pub fn gradient(&self, i: usize, pair: Real, rho: Real, g: Vec2) -> Vec2 {
-        let d = self.delta[i];
-        if !d.is_finite() {
-            return [0.0, 0.0];
-        }
-        let nn = self.normal[i];
-        let c = pair * self.tables.z_g1(d) + rho * dot(g, nn) * self.tables.z_g2(d);
-        let mut t = [c * nn[0], c * nn[1]];
-        let (d2, n2) = self.second[i];
-        if d2.is_finite() {
-            let c = pair * self.tables.z_g1(d2) + rho * dot(g, n2) * self.tables.z_g2(d2);
-            t = [t[0] + c * n2[0], t[1] + c * n2[1]];
-        }
-        t
-    }
-
     /// The penetration guard of §3.5 on fluid particles; returns the events.
     pub fn guard<D: Domain>(&mut self, domain: &D, p: &mut Particles, restitution: Real) -> usize {
         let mut events = 0;
@@ -159,6 +130,45 @@ impl WallContact {
         }
         self.guard_events += events;
         events
+    }
+}
+
+/// BC-C's terms (docs/method.md §3.5): the tables read at this step's
+/// distances to the wall faces.
+impl WallModel for WallContact {
+    #[inline]
+    fn touches(&self, i: usize) -> bool {
+        self.delta[i].is_finite()
+    }
+
+    /// Z_n(delta_i), the missing wall's part of n_i (0 away from the wall).
+    fn density_term(&self, i: usize) -> Real {
+        let d = self.delta[i];
+        if d.is_finite() {
+            self.tables.z_n(d) + self.n_extra[i]
+        } else {
+            0.0
+        }
+    }
+
+    /// The missing-wall part of <grad P>_i (before the d/n0 factor):
+    /// [pair Z_G1 + rho (g·n̂) Z_G2] n̂, `pair` = f(P_i, P_i, P̂_i), summed
+    /// over the faces.
+    #[inline]
+    fn gradient(&self, i: usize, pair: Real, rho: Real, g: Vec2) -> Vec2 {
+        let d = self.delta[i];
+        if !d.is_finite() {
+            return [0.0, 0.0];
+        }
+        let nn = self.normal[i];
+        let c = pair * self.tables.z_g1(d) + rho * dot(g, nn) * self.tables.z_g2(d);
+        let mut t = [c * nn[0], c * nn[1]];
+        let (d2, n2) = self.second[i];
+        if d2.is_finite() {
+            let c = pair * self.tables.z_g1(d2) + rho * dot(g, n2) * self.tables.z_g2(d2);
+            t = [t[0] + c * n2[0], t[1] + c * n2[1]];
+        }
+        t
     }
 }
 

@@ -1,7 +1,7 @@
 //! Free-surface flags (docs/method.md §3.1) on n*.
 
 use super::Params;
-use crate::boundary::wall_contact::WallContact;
+use crate::boundary::wall_model::WallModel;
 use crate::config::SurfaceRule;
 use crate::kernel::Kernel;
 use crate::math::{norm, norm2, sub, Real};
@@ -18,10 +18,10 @@ use rayon::prelude::*;
 /// fluid within re_lap is Ignored. Dummies are never tested (n = 0,
 /// Ignored). One pass over the neighbours: the flags read only n*_i of the
 /// particle itself.
-pub(crate) fn density_and_flags<K: Kernel>(
+pub(crate) fn density_and_flags<K: Kernel, W: WallModel>(
     geo: Geometry,
     prm: &Params,
-    wall: Option<&WallContact>,
+    wall: &W,
     n: &mut [Real],
     flag: &mut [Flag],
 ) {
@@ -79,7 +79,7 @@ pub(crate) fn density_and_flags<K: Kernel>(
                     fluid_near = true;
                 }
             }
-            *n = wsum + wall.map_or(0.0, |wc| wc.density_term(i));
+            *n = wsum + wall.density_term(i);
             // F2 and F6: a fluid particle below beta n0 that stays Inner.
             let kept_by_count = || !inflow_near && count as Real >= count_min;
             let kept_by_gap = || {
@@ -152,6 +152,7 @@ pub(crate) fn wet_walls(geo: Geometry, re_n: Real, flag: &mut [Flag], wet: &mut 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::boundary::wall_model::ParticleWalls;
     use crate::config::Variant;
     use crate::kernel::Standard;
     use crate::neighbors::{CellList, NeighborList};
@@ -190,7 +191,7 @@ mod tests {
         operators::number_density::<Standard>(geo, prm.radii.n.re, |_| true, &mut n_ref);
         let rows_flagged = |prm: &Params| {
             let (mut flag, mut n) = (vec![Flag::Inner; p.len()], vec![0.0; p.len()]);
-            density_and_flags::<Standard>(geo, prm, None, &mut n, &mut flag);
+            density_and_flags::<Standard, _>(geo, prm, &ParticleWalls, &mut n, &mut flag);
             // The fused pass sums the same terms in the same order.
             assert_eq!(n, n_ref);
             // Depths of the flagged rows in the middle column, upper half (the
@@ -238,7 +239,7 @@ mod tests {
                 nbr: &nbr,
             };
             let (mut flag, mut n) = (vec![Flag::Inner; p.len()], vec![0.0; p.len()]);
-            density_and_flags::<Standard>(geo, &prm, None, &mut n, &mut flag);
+            density_and_flags::<Standard, _>(geo, &prm, &ParticleWalls, &mut n, &mut flag);
             (flag, n, prm.beta * prm.radii.n.n0)
         };
         // Column 15, row 5: every lattice neighbour within re_n is in the block.
@@ -340,7 +341,7 @@ mod tests {
         let thin = |j: usize| sheet + (3 + j) * 40 + 20;
         let flags = |prm: &Params| {
             let (mut flag, mut n) = (vec![Flag::Inner; p.len()], vec![0.0; p.len()]);
-            density_and_flags::<Standard>(geo, prm, None, &mut n, &mut flag);
+            density_and_flags::<Standard, _>(geo, prm, &ParticleWalls, &mut n, &mut flag);
             flag
         };
         let f1 = {

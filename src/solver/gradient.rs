@@ -1,7 +1,7 @@
 //! The pressure-gradient correction terms (docs/method.md §1.3, §3.3, §3.5).
 
 use super::{Params, RHO};
-use crate::boundary::wall_contact::WallContact;
+use crate::boundary::wall_model::WallModel;
 use crate::config::{DummyPressure, PHat};
 use crate::diagnostics::Proximity;
 use crate::kernel::Kernel;
@@ -12,8 +12,8 @@ use rayon::prelude::*;
 
 /// What the walls add to [`pressure_gradient`]: the BC-C wall-weight part
 /// and D2's centripetal term per particle.
-pub(crate) struct WallTerms<'a> {
-    pub contact: Option<&'a WallContact>,
+pub(crate) struct WallTerms<'a, W: WallModel> {
+    pub contact: &'a W,
     pub centripetal: &'a Centripetal,
 }
 
@@ -37,12 +37,12 @@ pub(crate) struct ProximityOut<'a> {
 /// neighbour within re_grad and whether it is interior (the neighbour part
 /// of [`Proximity`]), into `prox`; other particles get `Real::MAX` and
 /// false.
-pub(crate) fn pressure_gradient<K: Kernel, G: GradientForm>(
+pub(crate) fn pressure_gradient<K: Kernel, G: GradientForm, W: WallModel>(
     geo: Geometry,
     pressure: &[Real],
     prm: &Params,
     g: Vec2,
-    walls: WallTerms,
+    walls: WallTerms<W>,
     out: &mut [Vec2],
     prox: ProximityOut,
 ) {
@@ -91,9 +91,9 @@ pub(crate) fn pressure_gradient<K: Kernel, G: GradientForm>(
                 operators::gradient_at::<K, G>(geo, rv, pressure, i, dummy, rule, seen);
             *o = grad;
             (*near, *int) = (prox.d2min, flag[i] == Flag::Inner && !prox.boundary_near);
-            if let Some(wc) = wall.filter(|wc| wc.delta[i].is_finite()) {
+            if wall.touches(i) {
                 let p_i = pressure[i];
-                let t = wc.gradient(i, G::pair(p_i, p_i, p_hat), RHO, g);
+                let t = wall.gradient(i, G::pair(p_i, p_i, p_hat), RHO, g);
                 o[0] += c * t[0];
                 o[1] += c * t[1];
             }
