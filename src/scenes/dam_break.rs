@@ -5,7 +5,7 @@
 //! tau = t sqrt(g/a), pressures at wall probes, and particle snapshots.
 
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Map, Value};
+use std::collections::BTreeMap;
 
 use super::dam_break_reference::{buchner, martin_moyce};
 pub use super::dam_break_reference::{interpolate, series_error, SeriesError};
@@ -562,31 +562,28 @@ fn run<K: Kernel, Gr: GradientForm>(
         Experiment::MartinMoyce1952 => martin_moyce(c, &front, &column, &mut out),
         Experiment::Buchner2002 => buchner(c, &mut out),
     }
-    let m = &mut out.scene_metrics;
-    m.insert("big_t_final".into(), json!(c.big_t(solver.t)));
     // The first time the front reaches the downstream wall, in T.
     let impact = front
         .iter()
         .find(|f| f.1 >= z_wall - l0 / c.column_width)
         .map(|f| f.0);
-    m.insert("wall_impact_big_t".into(), json!(impact));
-    // Per probe, keyed by its name: NAME.probe_peaks and the like.
-    let per_probe = |f: &dyn Fn(&ProbeRecord) -> Value| {
-        let map: Map<String, Value> = c
-            .pressure_probes
+    // Per probe, keyed by its name.
+    let per_probe = |f: &dyn Fn(&ProbeRecord) -> Option<Real>| -> BTreeMap<String, Option<Real>> {
+        c.pressure_probes
             .iter()
             .zip(&probes)
             .map(|(pr, r)| (pr.name.clone(), f(r)))
-            .collect();
-        Value::Object(map)
+            .collect()
     };
-    m.insert("probe_peaks".into(), per_probe(&|r| json!(r.peak)));
-    m.insert("probe_peak_time".into(), per_probe(&|r| json!(r.peak_time)));
-    m.insert(
-        "probe_impact_time".into(),
-        per_probe(&|r| json!(r.first_exceedance)),
-    );
-    m.insert("probe_impulse".into(), per_probe(&|r| json!(r.impulse)));
+    let metrics = DamBreakMetrics {
+        big_t_final: c.big_t(solver.t),
+        wall_impact_big_t: impact,
+        probe_peaks: per_probe(&|r| Some(r.peak)),
+        probe_peak_time: per_probe(&|r| r.peak_time),
+        probe_impact_time: per_probe(&|r| r.first_exceedance),
+        probe_impulse: per_probe(&|r| Some(r.impulse)),
+    };
+    out.scene_metrics.extend(crate::run::metric_map(&metrics));
     let pmax = RHO * G * c.column_height;
     for (k, s) in snaps.iter().enumerate() {
         let name = format!("snapshot_T{}.svg", fmt_t(targets[k]));
@@ -607,6 +604,21 @@ fn run<K: Kernel, Gr: GradientForm>(
         ));
     }
     Ok(out)
+}
+
+/// What every dam break reports besides its experiment's comparison: the
+/// final T, when the front first reached the downstream wall (T, `None`
+/// before), and per pressure probe (by name) its peak (Pa), the time of
+/// the peak and of the first exceedance of the threshold (s), and its
+/// impulse (Pa s).
+#[derive(Serialize)]
+struct DamBreakMetrics {
+    big_t_final: Real,
+    wall_impact_big_t: Option<Real>,
+    probe_peaks: BTreeMap<String, Option<Real>>,
+    probe_peak_time: BTreeMap<String, Option<Real>>,
+    probe_impact_time: BTreeMap<String, Option<Real>>,
+    probe_impulse: BTreeMap<String, Option<Real>>,
 }
 
 fn fmt_t(t: f64) -> String {

@@ -4,7 +4,7 @@
 //! with the figures of each.
 
 use serde::Serialize;
-use serde_json::{json, Value};
+use std::collections::BTreeMap;
 
 use super::dam_break::DamBreakConfig;
 use super::impact::{self, BUCHNER_PLATEAU};
@@ -168,6 +168,27 @@ pub(crate) fn martin_moyce(
     ));
 }
 
+/// Buchner's comparison (§6.2.3), per reference probe by name: the RMS
+/// difference in p* and the points it used, and the simulated impact time,
+/// peak, plateau and noise in the starred units; the record's own impact
+/// time, peak and plateau (absent when no probe was found).
+#[derive(serde::Serialize)]
+struct BuchnerMetrics {
+    probe_reference_rmse: BTreeMap<String, Option<f64>>,
+    probe_reference_points: BTreeMap<String, usize>,
+    probe_impact_time_star: BTreeMap<String, Option<f64>>,
+    probe_peak_star: BTreeMap<String, Option<f64>>,
+    probe_plateau_star: BTreeMap<String, Option<f64>>,
+    probe_noise_star: BTreeMap<String, Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reference_impact_time_star: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reference_peak_star: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reference_plateau_star: Option<Option<f64>>,
+    reference_pressure: &'static str,
+}
+
 /// Each reference probe against Buchner's record (§6.2.3): p* = p/(rho g H)
 /// over t* = t sqrt(g/H), H the column height; the summaries, the RMS
 /// difference and a figure per probe.
@@ -190,36 +211,29 @@ pub(crate) fn buchner(c: &DamBreakConfig, out: &mut RunOutput) {
         let cmp = impact::compare(&sim, &exp, c.probe_threshold, BUCHNER_PLATEAU);
         found.push((name.clone(), sim, cmp));
     }
-    let m = &mut out.scene_metrics;
-    let per = |f: &dyn Fn(&impact::Comparison) -> Value| {
-        Value::Object(
-            found
-                .iter()
-                .map(|(n, _, cmp)| (n.clone(), f(cmp)))
-                .collect(),
-        )
+    let per = |f: &dyn Fn(&impact::Comparison) -> Option<f64>| -> BTreeMap<String, Option<f64>> {
+        found
+            .iter()
+            .map(|(n, _, cmp)| (n.clone(), f(cmp)))
+            .collect()
     };
-    m.insert("probe_reference_rmse".into(), per(&|x| json!(x.rmse)));
-    m.insert("probe_reference_points".into(), per(&|x| json!(x.points)));
-    m.insert(
-        "probe_impact_time_star".into(),
-        per(&|x| json!(x.sim.impact_time)),
-    );
-    m.insert("probe_peak_star".into(), per(&|x| json!(x.sim.peak)));
-    m.insert("probe_plateau_star".into(), per(&|x| json!(x.sim.plateau)));
-    m.insert("probe_noise_star".into(), per(&|x| json!(x.sim.noise)));
-    if let Some((_, _, cmp)) = found.first() {
-        m.insert(
-            "reference_impact_time_star".into(),
-            json!(cmp.exp.impact_time),
-        );
-        m.insert("reference_peak_star".into(), json!(cmp.exp.peak));
-        m.insert("reference_plateau_star".into(), json!(cmp.exp.plateau));
-    }
-    m.insert(
-        "reference_pressure".into(),
-        json!("buchner_2002_wall_pressure_y0.2H"),
-    );
+    let first = found.first().map(|(_, _, cmp)| &cmp.exp);
+    let metrics = BuchnerMetrics {
+        probe_reference_rmse: per(&|x| x.rmse),
+        probe_reference_points: found
+            .iter()
+            .map(|(n, _, c)| (n.clone(), c.points))
+            .collect(),
+        probe_impact_time_star: per(&|x| x.sim.impact_time),
+        probe_peak_star: per(&|x| x.sim.peak),
+        probe_plateau_star: per(&|x| x.sim.plateau),
+        probe_noise_star: per(&|x| x.sim.noise),
+        reference_impact_time_star: first.map(|e| e.impact_time),
+        reference_peak_star: first.map(|e| e.peak),
+        reference_plateau_star: first.map(|e| e.plateau),
+        reference_pressure: "buchner_2002_wall_pressure_y0.2H",
+    };
+    out.scene_metrics.extend(crate::run::metric_map(&metrics));
     for (name, sim, _) in &found {
         out.figures.push((
             format!("probe_{name}.svg"),

@@ -3,14 +3,13 @@
 //! the metrics and figures of docs/method.md §9 and docs/method.md §6.3.
 
 use serde::{Deserialize, Serialize};
-use serde_json::json;
 
 use super::dam_break::main_cluster;
 use super::ogee::OgeeConfig;
 use super::ogee_attachment::{self as oa, GapStations};
 use super::ogee_metrics::{self as om, Profile, Steady, WallStations};
 use crate::boundary::curve::PhiGrid;
-use crate::boundary::open_boundary::OpenBoundary;
+use crate::boundary::open_boundary::{OpenBoundary, OpenCounts};
 use crate::boundary::wall_weight::WallWeight;
 use crate::boundary::walls::{self, CurveDomain, DensityCheck};
 use crate::boundary::{dummy_layers, staircase, Domain};
@@ -203,6 +202,58 @@ pub struct OgeeSolver<K: Kernel, Gr: GradientForm> {
     pub u_ref: Real,
 }
 
+/// The ogee's metrics (docs/method.md §6.3, §9); `None` (null) where the
+/// run did not reach what they need (a steady window, a gap station, a
+/// wall-pressure series long enough). Lengths are over Hd where the name
+/// says so, discharges in m²/s, pressures p / (rho g Hd).
+#[derive(Serialize)]
+struct OgeeMetrics {
+    q_imposed: Real,
+    q_inflow: Real,
+    u_in: Real,
+    inflow_level_over_hd: Real,
+    x_in_over_hd: Real,
+    steady: bool,
+    steady_time: Option<Real>,
+    average_from: Option<Real>,
+    average_to: Option<Real>,
+    head_over_hd: Option<Real>,
+    /// C = q / H^1.5 (the headline).
+    discharge_coefficient: Option<Real>,
+    head_over_hd_se: Option<Real>,
+    discharge_coefficient_se: Option<Real>,
+    /// C over 2/3 sqrt(2 g).
+    cd: Option<Real>,
+    q_section_x0: Option<Real>,
+    q_section_x2hd: Option<Real>,
+    q_inflow_window: Option<Real>,
+    /// The larger relative difference of the two section discharges from q.
+    mass_balance_error: Option<Real>,
+    open_boundary: OpenCounts,
+    inserted: usize,
+    deleted: usize,
+    lost: usize,
+    density_check: DensityCheck,
+    wall_pressure_roughness: Option<Real>,
+    crest_pressure_min: Option<Real>,
+    crest_pressure_min_x: Option<Real>,
+    separation_gap_max_l0: Option<Real>,
+    separation_gap_max_x: Option<Real>,
+    attached: Option<bool>,
+    sheet_density_min: Option<Real>,
+    sheet_density_min_x: Option<Real>,
+    /// Against `--reference` only (absent without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    profile_rmse_hd: Option<Option<Real>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    straight_face_max_err_hd: Option<Option<Real>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    straight_face_mean_err_hd: Option<Option<Real>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reference_points_used: Option<usize>,
+    profile_bins: usize,
+}
+
 /// Builds the ogee solver for kernel `K`, gradient `Gr` and the variant.
 pub fn solver<K: Kernel, Gr: GradientForm>(c: &OgeeConfig, variant: &Variant) -> OgeeSolver<K, Gr> {
     let l0 = c.l0();
@@ -358,7 +409,6 @@ pub(super) fn run<K: Kernel, Gr: GradientForm>(
     } = st;
     snaps.push(om::Snapshot::capture(solver.t, &solver.particles));
     let ob = solver.open.as_ref().expect("the ogee has open boundaries");
-    let m = &mut out.scene_metrics;
     // The profile in units of Hd, as docs/method.md §9 reports it.
     let avg_profile: Vec<(Real, Real)> = profile
         .average()
@@ -367,77 +417,65 @@ pub(super) fn run<K: Kernel, Gr: GradientForm>(
         .collect();
     let window = steady.result(&ob.crossings, ob.counts.converted, l0);
     let head = window.head;
-    m.insert("q_imposed".into(), json!(c.q));
-    m.insert("q_inflow".into(), json!(q));
-    m.insert("u_in".into(), json!(u_in));
-    m.insert("inflow_level_over_hd".into(), json!(level / hd));
-    m.insert("x_in_over_hd".into(), json!(x_in / hd));
-    m.insert("steady".into(), json!(window.steady));
-    m.insert("steady_time".into(), json!(window.steady_time));
-    m.insert("average_from".into(), json!(window.from));
-    m.insert("average_to".into(), json!(window.to));
-    m.insert("head_over_hd".into(), json!(head.map(|h| h / hd)));
     let c_dis = head.filter(|h| *h > 0.0).map(|h| q / h.powf(1.5));
-    m.insert("discharge_coefficient".into(), json!(c_dis));
     // Sampling error of the window means (batch means, docs/method.md §9):
     // C = q H^-1.5, so SE(C) = 1.5 C SE(H) / H.
     let head_se = window.head_se;
-    m.insert("head_over_hd_se".into(), json!(head_se.map(|s| s / hd)));
     let c_se = match (c_dis, head, head_se) {
         (Some(c), Some(h), Some(s)) => Some(1.5 * c * s / h),
         _ => None,
     };
-    m.insert("discharge_coefficient_se".into(), json!(c_se));
-    m.insert(
-        "cd".into(),
-        json!(c_dis.map(|c| c / (2.0 / 3.0 * (2.0 * G).sqrt()))),
-    );
-    m.insert("q_section_x0".into(), json!(window.q_sections[0]));
-    m.insert("q_section_x2hd".into(), json!(window.q_sections[1]));
-    m.insert("q_inflow_window".into(), json!(window.q_inflow));
-    let mbe = window
+    let mass_balance_error = window
         .q_sections
         .iter()
         .map(|qs| qs.map(|v| (v - q).abs() / q))
         .try_fold(0.0f64, |a, e| e.map(|e| a.max(e)));
-    m.insert("mass_balance_error".into(), json!(mbe));
-    m.insert(
-        "open_boundary".into(),
-        serde_json::to_value(ob.counts).unwrap_or_default(),
-    );
-    m.insert("inserted".into(), json!(ob.counts.inserted));
-    m.insert("deleted".into(), json!(ob.counts.deleted));
-    m.insert("lost".into(), json!(ob.counts.lost));
-    m.insert(
-        "density_check".into(),
-        serde_json::to_value(density_check).unwrap_or_default(),
-    );
     let wall_p = wall_avg.average();
-    m.insert(
-        "wall_pressure_roughness".into(),
-        json!(om::roughness(&wall_p, 5)),
-    );
     let crest_min = oa::pressure_min(&wall_p, -0.3, 2.09);
-    m.insert("crest_pressure_min".into(), json!(crest_min.map(|v| v.0)));
-    m.insert("crest_pressure_min_x".into(), json!(crest_min.map(|v| v.1)));
     let gap = gaps.result();
-    m.insert("separation_gap_max_l0".into(), json!(gap.map(|g| g.max_l0)));
-    m.insert(
-        "separation_gap_max_x".into(),
-        json!(gap.map(|g| g.x_over_hd)),
-    );
-    m.insert("attached".into(), json!(gap.map(|g| g.attached)));
     let sheet = gaps.density_min();
-    m.insert("sheet_density_min".into(), json!(sheet.map(|v| v.0)));
-    m.insert("sheet_density_min_x".into(), json!(sheet.map(|v| v.1)));
-    if let Some(r) = &reference {
-        let e = om::profile_error(&avg_profile, r);
-        m.insert("profile_rmse_hd".into(), json!(e.rmse));
-        m.insert("straight_face_max_err_hd".into(), json!(e.face_max));
-        m.insert("straight_face_mean_err_hd".into(), json!(e.face_mean));
-        m.insert("reference_points_used".into(), json!(e.points));
-    }
-    m.insert("profile_bins".into(), json!(avg_profile.len()));
+    let against = reference
+        .as_ref()
+        .map(|r| om::profile_error(&avg_profile, r));
+    let metrics = OgeeMetrics {
+        q_imposed: c.q,
+        q_inflow: q,
+        u_in,
+        inflow_level_over_hd: level / hd,
+        x_in_over_hd: x_in / hd,
+        steady: window.steady,
+        steady_time: window.steady_time,
+        average_from: window.from,
+        average_to: window.to,
+        head_over_hd: head.map(|h| h / hd),
+        discharge_coefficient: c_dis,
+        head_over_hd_se: head_se.map(|s| s / hd),
+        discharge_coefficient_se: c_se,
+        cd: c_dis.map(|c| c / (2.0 / 3.0 * (2.0 * G).sqrt())),
+        q_section_x0: window.q_sections[0],
+        q_section_x2hd: window.q_sections[1],
+        q_inflow_window: window.q_inflow,
+        mass_balance_error,
+        open_boundary: ob.counts,
+        inserted: ob.counts.inserted,
+        deleted: ob.counts.deleted,
+        lost: ob.counts.lost,
+        density_check,
+        wall_pressure_roughness: om::roughness(&wall_p, 5),
+        crest_pressure_min: crest_min.map(|v| v.0),
+        crest_pressure_min_x: crest_min.map(|v| v.1),
+        separation_gap_max_l0: gap.map(|g| g.max_l0),
+        separation_gap_max_x: gap.map(|g| g.x_over_hd),
+        attached: gap.map(|g| g.attached),
+        sheet_density_min: sheet.map(|v| v.0),
+        sheet_density_min_x: sheet.map(|v| v.1),
+        profile_rmse_hd: against.as_ref().map(|e| e.rmse),
+        straight_face_max_err_hd: against.as_ref().map(|e| e.face_max),
+        straight_face_mean_err_hd: against.as_ref().map(|e| e.face_mean),
+        reference_points_used: against.as_ref().map(|e| e.points),
+        profile_bins: avg_profile.len(),
+    };
+    out.scene_metrics = crate::run::metric_map(&metrics);
     let outline = om::outline(&solver.domain.curve, hd, -4.5 * hd, 8.5 * hd);
     out.files.push((
         "free_surface.csv".into(),
