@@ -79,22 +79,26 @@ pub fn series(
 pub fn profile_csv(text: &str) -> Result<Vec<(f64, f64)>, ReferenceError> {
     let mut out = Vec::new();
     let mut first = true;
-    for (k, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    for record in rd.records() {
+        let record = record.map_err(|e| ReferenceError(format!("not CSV: {e}")))?;
         let header_allowed = std::mem::replace(&mut first, false);
-        let mut fields = line.split(',').map(|f| f.trim().parse::<f64>());
+        let mut fields = record.iter().map(|f| f.parse::<f64>());
         match (fields.next(), fields.next()) {
             (Some(Ok(x)), Some(Ok(y))) if x.is_finite() && y.is_finite() => out.push((x, y)),
             // The first line that is not a comment may be a header.
             (Some(Err(_)), _) | (_, Some(Err(_))) if header_allowed => {}
             _ => {
+                let line = record.position().map_or(0, |p| p.line());
+                let text = record.iter().collect::<Vec<_>>().join(",");
                 return Err(ReferenceError(format!(
-                    "line {}: `{line}`: expected two numbers x/Hd, y/Hd",
-                    k + 1
-                )))
+                    "line {line}: `{text}`: expected two numbers x/Hd, y/Hd"
+                )));
             }
         }
     }
@@ -105,4 +109,23 @@ pub fn profile_csv(text: &str) -> Result<Vec<(f64, f64)>, ReferenceError> {
     }
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(out)
+}
+
+#[cfg(test)]
+mod profile_tests {
+    use super::profile_csv;
+
+    /// Comments, blank lines, a header and spaces are skipped; the points
+    /// come back sorted by x; a bad line is named by its line in the file
+    /// (comments and blank lines counted).
+    #[test]
+    fn profile_csv_reads_points_and_names_the_bad_line() {
+        let ok = "# a profile\nx_over_hd, y_over_hd\n\n 1.0, 0.5\n-1.0,1.0\n# end\n";
+        assert_eq!(profile_csv(ok).unwrap(), vec![(-1.0, 1.0), (1.0, 0.5)]);
+        let bad = "# a profile\nx,y\n\n0.0,1.0\n0.5\n1.0,2.0\n";
+        let e = profile_csv(bad).unwrap_err().to_string();
+        assert!(e.contains("line 5: `0.5`"), "{e}");
+        let one = "x,y\n0.0,1.0\n";
+        assert!(profile_csv(one).is_err());
+    }
 }

@@ -30,28 +30,51 @@ pub fn write(dir: &Path, points: &[(Point, f64)], header: &str) -> Result<String
         "points.json",
         &serde_json::to_string_pretty(&json!({ "points": all })).unwrap_or_default(),
     )?;
-    let mut csv = String::from(
-        "scene,h_over_l0,particles,fluid_particles,threads,steps,cpu_seconds_per_step,particle_steps_per_cpu_second,cpu_ms_per_particle_per_unit_time,ppe_iterations_mean,courant_max,peak_rss_bytes,peak_rss_above_start_bytes_per_particle\n",
-    );
-    for (p, h) in points {
-        csv.push_str(&format!(
-            "{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{:.3},{:.4},{},{:.1}\n",
-            p.scene,
-            p.h_over_l0,
-            p.particles,
-            p.fluid_particles,
-            p.threads,
-            p.steps,
-            p.cpu_per_step(),
-            p.particle_steps_per_cpu_second(),
-            p.cpu_ms_per_particle_per_unit_time(*h),
-            p.ppe_iterations_mean,
-            p.courant_max,
-            p.peak_rss_bytes,
-            p.peak_rss_above_start_bytes as f64 / p.particles.max(1) as f64
-        ));
-    }
-    w("scaling.csv", &csv)?;
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    let columns = [
+        "scene",
+        "h_over_l0",
+        "particles",
+        "fluid_particles",
+        "threads",
+        "steps",
+        "cpu_seconds_per_step",
+        "particle_steps_per_cpu_second",
+        "cpu_ms_per_particle_per_unit_time",
+        "ppe_iterations_mean",
+        "courant_max",
+        "peak_rss_bytes",
+        "peak_rss_above_start_bytes_per_particle",
+    ];
+    let rows = points.iter().map(|(p, h)| {
+        [
+            p.scene.clone(),
+            p.h_over_l0.to_string(),
+            p.particles.to_string(),
+            p.fluid_particles.to_string(),
+            p.threads.to_string(),
+            p.steps.to_string(),
+            format!("{:.6e}", p.cpu_per_step()),
+            format!("{:.6e}", p.particle_steps_per_cpu_second()),
+            format!("{:.6e}", p.cpu_ms_per_particle_per_unit_time(*h)),
+            format!("{:.3}", p.ppe_iterations_mean),
+            format!("{:.4}", p.courant_max),
+            p.peak_rss_bytes.to_string(),
+            format!(
+                "{:.1}",
+                p.peak_rss_above_start_bytes as f64 / p.particles.max(1) as f64
+            ),
+        ]
+    });
+    let written = std::iter::once(columns.map(String::from))
+        .chain(rows)
+        .try_for_each(|row| csv.write_record(&row));
+    let text = written
+        .map_err(|e| e.to_string())
+        .and_then(|()| csv.into_inner().map_err(|e| e.to_string()))
+        .map(|bytes| String::from_utf8_lossy(&bytes).into_owned())
+        .unwrap_or_default();
+    w("scaling.csv", &text)?;
 
     let mut md = format!("# Performance: cost per step against N\n\n{header}\n");
     let mut scenes: Vec<&str> = points.iter().map(|(p, _)| p.scene.as_str()).collect();

@@ -453,11 +453,16 @@ pub fn batch_se(batches: &[(Real, usize)]) -> Option<Real> {
 
 /// A two-column CSV with a header line.
 pub fn xy_csv(header: &str, pts: &[(Real, Real)]) -> String {
-    let mut s = format!("{header}\n");
-    for (x, y) in pts {
-        s.push_str(&format!("{x:.6},{y:.6}\n"));
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut rows = vec![header.split(',').map(str::to_string).collect::<Vec<_>>()];
+    rows.extend(
+        pts.iter()
+            .map(|(x, y)| vec![format!("{x:.6}"), format!("{y:.6}")]),
+    );
+    for row in rows {
+        w.write_record(&row).expect("a CSV row writes to memory");
     }
-    s
+    String::from_utf8(w.into_inner().expect("a CSV flushes to memory")).expect("CSV of ASCII")
 }
 
 /// The averaged profile over the spillway outline, with the reference.
