@@ -281,13 +281,12 @@ impl RunWriter {
         let p = self.work.join("timeseries.csv");
         if self.timeseries.is_none() {
             let mut f = fs::File::create(&p).map_err(io(&p))?;
-            let head = header.join(",") + "\n";
+            let head = csv_line(header);
             f.write_all(head.as_bytes()).map_err(io(&p))?;
             self.timeseries_bytes = head.len() as u64;
             self.timeseries = Some(f);
         }
-        let line: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
-        let line = line.join(",") + "\n";
+        let line = csv_line(row.iter().map(|v| format!("{v:.9e}")));
         let f = self.timeseries.as_mut().expect("opened above");
         f.write_all(line.as_bytes()).map_err(io(&p))?;
         self.timeseries_bytes += line.len() as u64;
@@ -574,11 +573,9 @@ fn write_files(
 
     // The whole series again (the streamed copy may lack nothing, but this
     // one is the run's own record, written in one go).
-    let mut csv = out.timeseries.header.join(",") + "\n";
+    let mut csv = csv_line(&out.timeseries.header);
     for row in &out.timeseries.rows {
-        let line: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
-        csv += &line.join(",");
-        csv.push('\n');
+        csv += &csv_line(row.iter().map(|v| format!("{v:.9e}")));
     }
     put("timeseries.csv", &csv)?;
 
@@ -725,4 +722,12 @@ pub fn markdown_table(dirs: &[PathBuf], keys: &[String]) -> Result<String, Outpu
         s.push_str(&format!("| {name} | {} |\n", cells.join(" | ")));
     }
     Ok(s)
+}
+
+/// One line of `timeseries.csv`, its newline included, written by the csv
+/// crate (a field with a comma or a quote would be quoted).
+fn csv_line<S: AsRef<[u8]>>(fields: impl IntoIterator<Item = S>) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(fields).expect("a CSV row writes to memory");
+    String::from_utf8_lossy(&w.into_inner().expect("a CSV flushes to memory")).into_owned()
 }
