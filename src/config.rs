@@ -6,10 +6,8 @@
 //! value and what is allowed.
 
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use thiserror::Error;
-
-use crate::scenes::SceneConfig;
 
 mod run_config;
 pub use run_config::{

@@ -16,16 +16,15 @@ use crate::boundary::wall_model::ParticleWalls;
 use crate::boundary::wall_weight::WallWeight;
 use crate::boundary::Domain;
 use crate::config::{
-    Collision, DummyPressure, InflowPressure, LaplacianKind, NegativePressure, PHat, PressureKind,
-    SolverKind, SourceKind, SurfaceRule, Variant, WallKind, WcScheme,
+    DummyPressure, NegativePressure, PressureKind, SourceKind, SurfaceRule, WallKind,
 };
-use crate::diagnostics::{Checks, Divergence, Guard, Limits, Proximity};
-use crate::kernel::{Kernel, Radii};
+use crate::diagnostics::{Checks, Divergence, Guard, Limits};
+use crate::kernel::Kernel;
 use crate::math::{norm, norm2, scale, sub, Real, Vec2, G};
 use crate::neighbors::{CellList, NeighborList};
 use crate::operators::{self, Centripetal, Geometry, GradientForm, DIM};
 use crate::particles::{Flag, Kind, Particles, PermuteScratch};
-use crate::ppe::{Assembly, LinearSolver, PpeInputs, SolveStats, Source};
+use crate::ppe::{Assembly, LinearSolver, PpeInputs, Source};
 use crate::timing::{Lap, Phase, PhaseTimes};
 use rayon::prelude::*;
 

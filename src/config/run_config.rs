@@ -2,7 +2,11 @@
 //! the `--variant` file and `--set` merged in that order, validated as a
 //! whole, with the TOML helpers `--set` and the sweeps use.
 
-use super::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+use super::{ConfigError, Variant, VARIANT_OPTIONAL_KEYS};
+use crate::scenes::SceneConfig;
 
 /// Everything that determines a run, after files, overrides and validation.
 #[derive(Clone, Debug, Serialize, Deserialize)]

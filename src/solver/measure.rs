@@ -2,7 +2,16 @@
 //! docs/method.md §6.5 measured over the particles, the step's statistics,
 //! the divergence guard and the next dt.
 
-use super::*;
+use super::{Solver, StepStats, RHO};
+use crate::boundary::Domain;
+use crate::config::PressureKind;
+use crate::diagnostics::{Checks, Divergence, Proximity};
+use crate::kernel::Kernel;
+use crate::math::{norm, norm2, sub, Real};
+use crate::operators::GradientForm;
+use crate::particles::{Flag, Kind};
+use crate::ppe::SolveStats;
+use rayon::prelude::*;
 
 impl<K: Kernel, G: GradientForm, D: Domain> Solver<K, G, D> {
     /// Ends a step of length `dt` (either pressure model): advances the

@@ -2,7 +2,13 @@
 //! the scene (docs/method.md §1-§2): radii, n0 and lambda, the PPE's
 //! settings, the time-step limits and the WC-MPS constants.
 
-use super::*;
+use super::wcmps;
+use crate::config::{
+    Collision, DummyPressure, InflowPressure, LaplacianKind, NegativePressure, PHat, PressureKind,
+    SolverKind, SourceKind, SurfaceRule, Variant, WcScheme,
+};
+use crate::kernel::{Kernel, Radii};
+use crate::math::{Real, Vec2};
 
 /// Numerical parameters of a run, derived from the variant and the scene.
 #[derive(Clone, Debug)]
