@@ -90,12 +90,6 @@ pub trait SceneVisitor {
     fn visit<S: Scene>(self, scene: &S) -> Self::Output;
 }
 
-/// [`SceneVisitor`] on a configuration it may change.
-pub trait SceneVisitorMut {
-    type Output;
-    fn visit<S: Scene>(self, scene: &mut S) -> Self::Output;
-}
-
 /// The registry: one line per scene, `Variant(module::Config)`. The
 /// variant's snake_case name is the `scene = "..."` of a file and must be
 /// its `Scene::INFO.name` (a test checks).
@@ -115,13 +109,6 @@ macro_rules! scene_registry {
         impl SceneConfig {
             /// Calls `v` with the configuration as its own type.
             pub fn visit<V: SceneVisitor>(&self, v: V) -> V::Output {
-                match self {
-                    $(SceneConfig::$variant(c) => v.visit(c),)+
-                }
-            }
-
-            /// Calls `v` with the configuration as its own type, to change it.
-            pub fn visit_mut<V: SceneVisitorMut>(&mut self, v: V) -> V::Output {
                 match self {
                     $(SceneConfig::$variant(c) => v.visit(c),)+
                 }
@@ -209,11 +196,6 @@ pub fn info(name: &str) -> Option<&'static SceneInfo> {
     SCENES.iter().find(|s| s.name == name)
 }
 
-/// The scene names a file may give.
-pub fn scene_names() -> Vec<&'static str> {
-    SCENES.iter().map(|s| s.name).collect()
-}
-
 impl SceneConfig {
     /// Reads a scene from a parsed TOML table; `file` names the source in errors.
     pub fn from_table(table: toml::Table, file: &Path) -> Result<Self, ConfigError> {
@@ -282,7 +264,7 @@ mod tests {
             let back = SceneConfig::from_table(c.to_table(), Path::new("t.toml")).unwrap();
             assert_eq!(back, c);
         }
-        let mut names = scene_names();
+        let mut names: Vec<&str> = SCENES.iter().map(|s| s.name).collect();
         names.sort();
         names.dedup();
         assert_eq!(names.len(), SCENES.len(), "scene names are unique");
